@@ -1,0 +1,36 @@
+"""fuzzyjax: jitted, vectorised, differentiable fuzzy inference in JAX.
+
+The public API at a glance::
+
+    import fuzzyjax as fj
+    system, params = fj.presets.paper_controller()
+    y = fj.evaluate(system, params, x)      # x[..., n_inputs] -> y[..., n_outputs]
+"""
+
+from . import defuzzify as defuzzify
+from . import membership as membership
+from . import operators as operators
+from . import presets as presets
+from .inference import OutputSets as OutputSets
+from .inference import aggregated_output as aggregated_output
+from .inference import evaluate as evaluate
+from .inference import firing_strengths as firing_strengths
+from .inference import fuzzify as fuzzify
+from .membership import bell as bell
+from .membership import gaussian as gaussian
+from .membership import sigmoid as sigmoid
+from .membership import trapezoid as trapezoid
+from .membership import triangle as triangle
+from .partition import ordered_peaks as ordered_peaks
+from .partition import partition_term_parameters as partition_term_parameters
+from .partition import strong_partition as strong_partition
+from .partition import unordered_from_peaks as unordered_from_peaks
+from .rules import Rule as Rule
+from .rules import parse_rule as parse_rule
+from .rules import rules_from_table as rules_from_table
+from .system import FuzzySystem as FuzzySystem
+from .system import Params as Params
+from .variable import Term as Term
+from .variable import Variable as Variable
+
+__version__ = "0.1.0"

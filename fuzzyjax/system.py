@@ -1,0 +1,272 @@
+"""A fuzzy inference system: static structure plus a pytree of traced parameters.
+
+``FuzzySystem`` holds what fixes array shapes (variables, terms, rules, operators,
+grid resolution); it is frozen and hashable, and registered as a pytree with no
+leaves, so it passes through ``jax.jit``, ``jax.vmap`` and ``jax.grad`` unchanged.
+``Params`` holds what an optimiser searches: every term's parameters and every
+rule's weight. ``system.init_params()`` gives the parameters the terms were built
+with.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from . import operators
+from .defuzzify import MAMDANI_DEFUZZIFIERS, SUGENO_DEFUZZIFIERS
+from .membership import SHAPES, SUGENO_SHAPES
+from .rules import Rule, parse_rule
+from .variable import Variable
+
+
+class Params(NamedTuple):
+    """Traced parameters of a system.
+
+    Attributes:
+        inputs: ``{variable: {term: parameter vector}}`` for the inputs.
+        outputs: the same for the outputs.
+        rule_weights: one weight per rule, shape ``(n_rules,)``.
+    """
+
+    inputs: dict
+    outputs: dict
+    rule_weights: jax.Array
+
+
+class RuleTables(NamedTuple):
+    """Rules compiled to index tables (numpy, static)."""
+
+    antecedent: np.ndarray  # (R, n_inputs) term index, -1 = don't care
+    negated: np.ndarray  # (R, n_inputs) bool
+    is_or: np.ndarray  # (R,) bool
+    consequent: np.ndarray  # (R, n_outputs) term index, -1 = none
+
+
+@dataclass(frozen=True)
+class FuzzySystem:
+    """A Mamdani or Sugeno fuzzy inference system.
+
+    Args:
+        inputs: input variables, in the order of the last axis of ``x``.
+        outputs: output variables, in the order of the last axis of ``y``.
+        rules: ``Rule`` objects or rule text (see ``fuzzyjax.rules.parse_rule``).
+        kind: ``"mamdani"`` or ``"sugeno"``.
+        and_method: ``"min"`` or ``"product"``.
+        or_method: ``"max"`` or ``"probor"``.
+        implication: ``"min"`` (clipping) or ``"product"`` (scaling); Mamdani only.
+        aggregation: ``"max"``, ``"sum"`` or ``"probor"``; Mamdani only.
+        defuzzifier: Mamdani ``"centroid"``, ``"bisector"``, ``"mom"``, ``"som"``,
+            ``"lom"``; Sugeno ``"weighted_average"`` or ``"weighted_sum"``.
+        resolution: number of samples of each output universe (Mamdani).
+        grid: ``"endpoints"`` (lo..hi inclusive) or ``"midpoints"`` (cell centres,
+            fuzzylite's centroid).
+        defaults: per output, the value when no rule fires; ``None`` means the
+            universe's midpoint.
+        name: a label for plots and files.
+    """
+
+    inputs: tuple[Variable, ...]
+    outputs: tuple[Variable, ...]
+    rules: tuple[Rule, ...]
+    kind: str = "mamdani"
+    and_method: str = "min"
+    or_method: str = "max"
+    implication: str = "min"
+    aggregation: str = "max"
+    defuzzifier: str = "centroid"
+    resolution: int = 201
+    grid: str = "endpoints"
+    defaults: tuple[float | None, ...] | None = None
+    name: str = "fuzzy"
+
+    def __post_init__(self):
+        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
+        set_("inputs", tuple(self.inputs))
+        set_("outputs", tuple(self.outputs))
+        set_("rules", tuple(r if isinstance(r, Rule) else parse_rule(r) for r in self.rules))
+        if not self.inputs or not self.outputs:
+            raise ValueError("a system needs at least one input and one output")
+        names = [v.name for v in self.inputs + self.outputs]
+        repeated = sorted({n for n in names if names.count(n) > 1})
+        if repeated:
+            raise ValueError(f"variable name {repeated[0]!r} is used twice")
+        if not self.rules:
+            raise ValueError("a system needs at least one rule")
+        if self.kind not in ("mamdani", "sugeno"):
+            raise ValueError(f"kind {self.kind!r} is not 'mamdani' or 'sugeno'")
+        operators.check_method("and_method", self.and_method, operators.AND_METHODS)
+        operators.check_method("or_method", self.or_method, operators.OR_METHODS)
+        operators.check_method("implication", self.implication, operators.IMPLICATIONS)
+        operators.check_method("aggregation", self.aggregation, operators.AGGREGATIONS)
+        allowed = MAMDANI_DEFUZZIFIERS if self.kind == "mamdani" else SUGENO_DEFUZZIFIERS
+        operators.check_method(f"{self.kind} defuzzifier", self.defuzzifier, allowed)
+        if not isinstance(self.resolution, int) or self.resolution < 2:
+            raise ValueError(f"resolution must be an integer >= 2, got {self.resolution}")
+        if self.grid not in ("endpoints", "midpoints"):
+            raise ValueError(f"grid {self.grid!r} is not 'endpoints' or 'midpoints'")
+        for v in self.inputs:
+            for t in v.terms:
+                if t.shape not in SHAPES:
+                    raise ValueError(
+                        f"input {v.name!r}, term {t.name!r}: {t.shape} is not a "
+                        "membership function"
+                    )
+        self._check_outputs()
+        if self.defaults is not None:
+            defaults = tuple(None if d is None else float(d) for d in self.defaults)
+            if len(defaults) != len(self.outputs):
+                raise ValueError(
+                    f"defaults: {len(defaults)} values for {len(self.outputs)} outputs"
+                )
+            if any(d is not None and not math.isfinite(d) for d in defaults):
+                raise ValueError("defaults must be finite (or None for the midpoint)")
+            set_("defaults", defaults)
+        self.tables  # noqa: B018  (compiles the rules, raising on unknown names)
+
+    def _check_outputs(self):
+        n = len(self.inputs)
+        for v in self.outputs:
+            for t in v.terms:
+                if self.kind == "mamdani" and t.shape not in SHAPES:
+                    raise ValueError(
+                        f"output {v.name!r}, term {t.name!r}: a Mamdani output needs "
+                        f"membership functions, not {t.shape!r}"
+                    )
+                if self.kind == "sugeno" and t.shape not in SUGENO_SHAPES:
+                    raise ValueError(
+                        f"output {v.name!r}, term {t.name!r}: a Sugeno output needs "
+                        f"constant or linear terms, not {t.shape!r}"
+                    )
+                if t.shape == "linear" and len(t.parameters) != n + 1:
+                    raise ValueError(
+                        f"output {v.name!r}, term {t.name!r}: a linear term takes "
+                        f"{n + 1} parameters (one per input, then a constant), got "
+                        f"{len(t.parameters)}"
+                    )
+
+    # ----------------------------------------------------------------- structure
+    @property
+    def input_names(self) -> tuple[str, ...]:
+        return tuple(v.name for v in self.inputs)
+
+    @property
+    def output_names(self) -> tuple[str, ...]:
+        return tuple(v.name for v in self.outputs)
+
+    @property
+    def n_rules(self) -> int:
+        return len(self.rules)
+
+    def default_values(self) -> tuple[float, ...]:
+        """Per output, the value returned where no rule fires."""
+        defaults = self.defaults or (None,) * len(self.outputs)
+        return tuple(
+            v.midpoint if d is None else d
+            for v, d in zip(self.outputs, defaults, strict=True)
+        )
+
+    @cached_property
+    def tables(self) -> RuleTables:
+        inputs = {v.name: i for i, v in enumerate(self.inputs)}
+        outputs = {v.name: i for i, v in enumerate(self.outputs)}
+        R = len(self.rules)
+        antecedent = np.full((R, len(self.inputs)), -1, dtype=np.int32)
+        negated = np.zeros((R, len(self.inputs)), dtype=bool)
+        consequent = np.full((R, len(self.outputs)), -1, dtype=np.int32)
+        for r, rule in enumerate(self.rules):
+            for var, term, neg in rule.antecedent:
+                if var not in inputs:
+                    raise ValueError(
+                        f"rule {r + 1} ({rule}): no input variable {var!r} "
+                        f"(inputs: {', '.join(inputs)})"
+                    )
+                i = inputs[var]
+                antecedent[r, i] = self._term_index(r, rule, self.inputs[i], term)
+                negated[r, i] = neg
+            for var, term in rule.consequent:
+                if var not in outputs:
+                    raise ValueError(
+                        f"rule {r + 1} ({rule}): no output variable {var!r} "
+                        f"(outputs: {', '.join(outputs)})"
+                    )
+                o = outputs[var]
+                consequent[r, o] = self._term_index(r, rule, self.outputs[o], term)
+        is_or = np.array([rule.connective == "or" for rule in self.rules], dtype=bool)
+        for a in (antecedent, negated, is_or, consequent):
+            a.setflags(write=False)
+        return RuleTables(antecedent, negated, is_or, consequent)
+
+    @staticmethod
+    def _term_index(r, rule, variable, term):
+        if term not in variable.term_names:
+            raise ValueError(
+                f"rule {r + 1} ({rule}): variable {variable.name!r} has no term "
+                f"{term!r} (terms: {', '.join(variable.term_names)})"
+            )
+        return variable.term_index(term)
+
+    # ----------------------------------------------------------------- parameters
+    def init_params(self, dtype=None) -> Params:
+        """The parameters the terms and rules were built with."""
+
+        def block(variables):
+            return {
+                v.name: {t.name: jnp.asarray(t.parameters, dtype) for t in v.terms}
+                for v in variables
+            }
+
+        weights = jnp.asarray([r.weight for r in self.rules], dtype)
+        return Params(block(self.inputs), block(self.outputs), weights)
+
+    def check_params(self, params: Params) -> None:
+        """Raise a ``ValueError`` naming the first parameter of the wrong structure."""
+        if not isinstance(params, Params):
+            raise ValueError(f"params must be fuzzyjax Params, got {type(params).__name__}")
+        for label, variables, block in (
+            ("input", self.inputs, params.inputs),
+            ("output", self.outputs, params.outputs),
+        ):
+            if set(block) != {v.name for v in variables}:
+                raise ValueError(
+                    f"params.{label}s has variables {sorted(block)}, expected "
+                    f"{[v.name for v in variables]}"
+                )
+            for v in variables:
+                if set(block[v.name]) != set(v.term_names):
+                    raise ValueError(
+                        f"params for {label} {v.name!r} name terms "
+                        f"{sorted(block[v.name])}, expected {list(v.term_names)}"
+                    )
+                for t in v.terms:
+                    shape = jnp.shape(block[v.name][t.name])
+                    if shape != (len(t.parameters),):
+                        raise ValueError(
+                            f"params for {label} {v.name!r}, term {t.name!r} "
+                            f"({t.shape}): shape {shape}, expected "
+                            f"({len(t.parameters)},)"
+                        )
+        shape = jnp.shape(params.rule_weights)
+        if shape != (self.n_rules,):
+            raise ValueError(f"rule_weights: shape {shape}, expected ({self.n_rules},)")
+
+    def __str__(self) -> str:
+        lines = [f"{self.kind} system {self.name!r}"]
+        for label, variables in (("input", self.inputs), ("output", self.outputs)):
+            for v in variables:
+                lines.append(
+                    f"  {label} {v.name} on {v.universe}: {', '.join(v.term_names)}"
+                )
+        lines += [f"  {i + 1:>3}. {r}" for i, r in enumerate(self.rules)]
+        return "\n".join(lines)
+
+
+jax.tree_util.register_pytree_node(
+    FuzzySystem, lambda s: ((), s), lambda s, _: s
+)
