@@ -1,0 +1,219 @@
+"""Closed-loop rollouts with ``jax.lax.scan`` (Section 4 experiments, eq. 3.1c).
+
+At every step ``k`` (``t_k = k dt``): the position error ``e_xy(t_k) = |p_d(t_k) -
+p(t_k)|`` is taken on the true pose before the step; the controller sees the measured
+pose (the true pose plus localisation noise, if any) and the reference row ``k``; its
+command passes through the robot's saturation (and dead zone); the true pose
+integrates over ``dt`` (explicit Euler, or the exact arc).
+
+Two forms: ``rollout`` returns the whole ``Trajectory`` (for plots and tables) and
+``rollout_cost`` only the PSO cost, the RMS of ``e_xy`` over the run (eq. 3.1c), with
+nothing stacked per step. Both are unbatched, pure and jitted; ``jax.vmap`` them over
+controller parameters, paths (``dynamics.paths.stack``), initial poses and noise keys,
+and ``jax.grad`` them with respect to the controller's (or the robot's) parameters.
+
+Back-propagation through thousands of steps of a chattering loop can explode;
+``truncate=k`` stops the gradient through the state every ``k`` steps (truncated
+back-propagation through time), which leaves the forward values unchanged.
+"""
+
+from __future__ import annotations
+
+from functools import partial
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from . import noise as noise_
+from ._math import safe_norm
+from .paths import Path
+from .robot import Robot, check_integrator, check_robot, saturate, step
+
+# Section 4.1: x0 = 0.01 m, y0 = 0.01 m, phi0 = -0.2 rad.
+INITIAL_POSE = (0.01, 0.01, -0.2)
+
+
+class Trajectory(NamedTuple):
+    """The traces of one rollout (leading batch axes when vmapped).
+
+    Attributes:
+        time: ``t_k = k dt`` (s), shape ``(N,)``.
+        pose: true pose ``(x, y, phi)`` at ``t_k``, before step ``k``, ``(N, 3)``.
+        measured_pose: the pose the controller saw at ``t_k``, ``(N, 3)``.
+        command: the controller's wheel speeds before saturation (rad/s), ``(N, 2)``.
+        wheel_speeds: the applied wheel speeds ``(wR, wL)`` (rad/s), ``(N, 2)``.
+        reference: the reference position at ``t_k`` (m), ``(N, 2)``.
+        position_error: ``e_xy(t_k)`` (m), ``(N,)``.
+        final_pose: the true pose at ``t_N``, ``(3,)``.
+        dt: the step length (s).
+    """
+
+    time: jax.Array
+    pose: jax.Array
+    measured_pose: jax.Array
+    command: jax.Array
+    wheel_speeds: jax.Array
+    reference: jax.Array
+    position_error: jax.Array
+    final_pose: jax.Array
+    dt: jax.Array
+
+
+def _concrete(x) -> bool:
+    return not isinstance(x, jax.core.Tracer)
+
+
+def _check(controller, path, pose0, robot, noise, key, integrator, truncate):
+    if not callable(controller):
+        raise ValueError(
+            "controller must be a callable (params, robot, pose, reference) -> wheel "
+            f"speeds, such as dynamics.controllers.CLIK(); got "
+            f"{type(controller).__name__}"
+        )
+    if not isinstance(path, Path):
+        raise ValueError(f"path must be a dynamics Path, got {type(path).__name__}")
+    if path.samples.time.ndim != 1:
+        raise ValueError(
+            f"rollout takes one path (samples of shape (N, ...)); got a batch of shape "
+            f"{path.samples.time.shape[:-1]}: jax.vmap over the stacked path instead"
+        )
+    if path.num_steps < 1:
+        raise ValueError("the path has no steps")
+    if _concrete(path.dt):
+        dt = np.asarray(path.dt)
+        if dt.shape != () or not (np.isfinite(dt) and dt > 0):
+            raise ValueError(f"path.dt must be one positive number, got {path.dt}")
+    check_robot(robot)
+    check_integrator(integrator)
+    if truncate is not None and (
+        isinstance(truncate, bool) or not isinstance(truncate, int) or truncate < 1
+    ):
+        raise ValueError(
+            f"truncate must be None or a positive integer, got {truncate!r}"
+        )
+    if noise is not None:
+        if not isinstance(noise, noise_.Noise):
+            raise ValueError(
+                f"noise must be a dynamics Noise, got {type(noise).__name__}"
+            )
+        if key is None:
+            raise ValueError("a rollout with noise needs a PRNG key (key=...)")
+    shape = jnp.shape(pose0)
+    if shape != (3,):
+        raise ValueError(
+            f"the initial pose must have shape (3,) = (x, y, phi), got {shape}"
+        )
+    if _concrete(pose0) and not np.all(np.isfinite(np.asarray(pose0, dtype=float))):
+        raise ValueError(f"the initial pose must be finite, got {np.asarray(pose0)}")
+
+
+@partial(jax.jit, static_argnames=("controller", "integrator", "truncate", "full"))
+def _scan(
+    controller, params, path, pose0, robot, noise, key, integrator, truncate, full
+):
+    dtype = path.samples.position.dtype
+    pose0 = jnp.asarray(pose0, dtype)
+    dt = path.dt
+    steps = jnp.arange(path.num_steps)
+
+    def body(carry, xs):
+        pose, sum_sq = carry
+        k, reference = xs
+        if truncate is not None:
+            cut = (k > 0) & (k % truncate == 0)
+            pose = jnp.where(cut, jax.lax.stop_gradient(pose), pose)
+        error = safe_norm(reference.position - pose[:2])
+        measured = pose
+        if noise is not None:
+            measured = pose + noise_.sample(noise, noise_.step_key(key, k), dtype)
+        command = controller(params, robot, measured, reference)
+        wheels = saturate(robot, command)
+        new_pose = step(robot, pose, wheels, dt, integrator)
+        trace = (pose, measured, command, wheels, error) if full else None
+        return (new_pose, sum_sq + error * error), trace
+
+    init = (pose0, jnp.zeros((), dtype))
+    (final_pose, sum_sq), trace = jax.lax.scan(body, init, (steps, path.samples))
+    if not full:
+        return jnp.sqrt(sum_sq / path.num_steps)
+    pose, measured, command, wheels, error = trace
+    return Trajectory(
+        time=path.samples.time,
+        pose=pose,
+        measured_pose=measured,
+        command=command,
+        wheel_speeds=wheels,
+        reference=path.samples.position,
+        position_error=error,
+        final_pose=final_pose,
+        dt=dt,
+    )
+
+
+def rollout(
+    controller,
+    params,
+    path: Path,
+    pose0=INITIAL_POSE,
+    *,
+    robot: Robot | None = None,
+    noise: noise_.Noise | None = None,
+    key=None,
+    integrator: str = "euler",
+    truncate: int | None = None,
+) -> Trajectory:
+    """Simulate the closed loop along one path and return every trace.
+
+    Args:
+        controller: a controller from ``dynamics.controllers`` (or any hashable
+            callable ``(params, robot, pose, reference) -> wheel speeds``); static.
+        params: the controller's parameters (a pytree; traced).
+        path: one ``dynamics.paths.Path`` (vmap over a stacked one for several).
+        pose0: initial pose ``(x, y, phi)``, shape ``(3,)``; default Section 4.1's.
+        robot: the robot's parameters; default ``Robot()`` (Table III, no dead zone).
+        noise: localisation noise (``dynamics.noise``), or ``None``.
+        key: PRNG key for the noise; required with noise.
+        integrator: ``"euler"`` (default) or ``"exact"``; static.
+        truncate: stop the gradient through the pose every ``truncate`` steps; static.
+
+    Returns:
+        The ``Trajectory``.
+
+    Raises:
+        ValueError: a bad path, pose, robot, noise, integrator or truncation (before
+            anything is traced).
+    """
+    robot = Robot() if robot is None else robot
+    _check(controller, path, pose0, robot, noise, key, integrator, truncate)
+    return _scan(
+        controller, params, path, pose0, robot, noise, key, integrator, truncate, True
+    )
+
+
+def rollout_cost(
+    controller,
+    params,
+    path: Path,
+    pose0=INITIAL_POSE,
+    *,
+    robot: Robot | None = None,
+    noise: noise_.Noise | None = None,
+    key=None,
+    integrator: str = "euler",
+    truncate: int | None = None,
+):
+    """The PSO cost of one rollout: the RMS of ``e_xy`` over the run (eq. 3.1c).
+
+    The same loop as ``rollout`` with nothing stored per step: the form for tuning.
+    Arguments as for ``rollout``.
+
+    Returns:
+        A scalar (m).
+    """
+    robot = Robot() if robot is None else robot
+    _check(controller, path, pose0, robot, noise, key, integrator, truncate)
+    return _scan(
+        controller, params, path, pose0, robot, noise, key, integrator, truncate, False
+    )
