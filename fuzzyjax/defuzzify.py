@@ -37,7 +37,8 @@ def _safe_ratio(num, den, default):
 
 def centroid(membership, z, default):
     """Sampled centre of gravity ``sum(mu z) / sum(mu)`` over the last axis."""
-    return _safe_ratio(membership @ z, jnp.sum(membership, axis=-1), default)
+    moments = membership @ jnp.stack([z, jnp.ones_like(z)], axis=-1)  # one pass
+    return _safe_ratio(moments[..., 0], moments[..., 1], default)
 
 
 def bisector(membership, z, default):

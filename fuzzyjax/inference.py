@@ -47,6 +47,14 @@ def _check_input(system: FuzzySystem, x):
     return x
 
 
+def _degree_columns(system: FuzzySystem, params: Params, x):
+    """Per input, per term, the degrees as ``(B,)`` columns (fused elementwise work)."""
+    return [
+        [membership(t.shape, x[:, i], params.inputs[v.name][t.name]) for t in v.terms]
+        for i, v in enumerate(system.inputs)
+    ]
+
+
 def fuzzify(system: FuzzySystem, params: Params, x):
     """Degrees of each input in each of its terms.
 
@@ -56,42 +64,51 @@ def fuzzify(system: FuzzySystem, params: Params, x):
     Returns:
         A tuple with one array per input, shape ``(B, n_terms)``.
     """
-    degrees = []
-    for i, var in enumerate(system.inputs):
-        xi = x[:, i]
-        mu = jnp.stack(
-            [membership(t.shape, xi, params.inputs[var.name][t.name]) for t in var.terms],
-            axis=-1,
-        )
-        degrees.append(mu)
-    return tuple(degrees)
+    return tuple(jnp.stack(c, axis=-1) for c in _degree_columns(system, params, x))
+
+
+def _strength_columns(system: FuzzySystem, params: Params, x):
+    """Weighted firing strength of every rule, as ``R`` columns of shape ``(B,)``.
+
+    Columns rather than a ``(B, R)`` array: every rule's clauses are static slices, so
+    the whole computation is one fused elementwise pass with no gathers.
+    """
+    tables = system.tables
+    degrees = _degree_columns(system, params, x)
+    missing = [jnp.isnan(x[:, i]) for i in range(len(system.inputs))]
+    weights = jnp.clip(params.rule_weights, 0.0, 1.0)
+    columns = []
+    for r in range(system.n_rules):
+        is_or = bool(tables.is_or[r])
+        strength = None
+        for i, k in enumerate(tables.antecedent[r]):
+            if k < 0:
+                continue  # don't care
+            m = degrees[i][k]
+            if tables.negated[r, i]:
+                m = 1.0 - m
+            m = jnp.where(missing[i], 0.0, m)
+            if strength is None:
+                strength = m
+            elif is_or:
+                strength = (
+                    jnp.maximum(strength, m)
+                    if system.or_method == "max"
+                    else strength + m - strength * m
+                )
+            else:
+                strength = (
+                    jnp.minimum(strength, m)
+                    if system.and_method == "min"
+                    else strength * m
+                )
+        columns.append(strength * weights[r])
+    return columns
 
 
 def _rule_strengths(system: FuzzySystem, params: Params, x):
     """Weighted firing strength of every rule, shape ``(B, R)``."""
-    tables = system.tables
-    degrees = fuzzify(system, params, x)
-    dont_care = tables.antecedent < 0
-    fill = np.where(tables.is_or[:, None], 0.0, 1.0)  # neutral element per rule
-    columns = []
-    for i, mu in enumerate(degrees):
-        m = mu[:, np.maximum(tables.antecedent[:, i], 0)]  # (B, R)
-        m = jnp.where(tables.negated[:, i], 1.0 - m, m)
-        m = jnp.where(jnp.isnan(x[:, i : i + 1]), 0.0, m)
-        columns.append(jnp.where(dont_care[:, i], fill[:, 0], m))
-    m = jnp.stack(columns, axis=-1)  # (B, R, n_inputs)
-    if tables.is_or.all():
-        strength = op.disjunction(system.or_method, m)
-    elif not tables.is_or.any():
-        strength = op.conjunction(system.and_method, m)
-    else:
-        strength = jnp.where(
-            tables.is_or,
-            op.disjunction(system.or_method, m),
-            op.conjunction(system.and_method, m),
-        )
-    weights = jnp.clip(params.rule_weights, 0.0, 1.0)
-    return strength * weights
+    return jnp.stack(_strength_columns(system, params, x), axis=-1)
 
 
 def _output_grid(system: FuzzySystem, o: int, dtype):
@@ -114,25 +131,56 @@ def _preaggregates(system: FuzzySystem) -> bool:
 
 
 def _aggregated_set(system: FuzzySystem, params: Params, strength, o: int, z):
-    """The aggregated output set of output ``o`` on its grid, shape ``(B, G)``."""
+    """The aggregated output set of output ``o`` on its grid, shape ``(B, G)``.
+
+    Args:
+        strength: the rules' strength columns (``_strength_columns``).
+
+    A static loop of elementwise operations on ``(B, G)`` arrays, which XLA fuses into
+    one pass over the grid.
+    """
     consequent = system.tables.consequent[:, o]
     sets = _term_grid(system, params, o, z)  # (J, G)
     if _preaggregates(system):
-        J = sets.shape[0]
-        mask = consequent[None, :] == np.arange(J)[:, None]  # (J, R)
-        if system.aggregation == "max":
-            alpha = jnp.max(jnp.where(mask, strength[:, None, :], 0.0), axis=-1)
-        else:
-            alpha = strength @ mask.T.astype(strength.dtype)
-        if system.aggregation == "sum":  # product implication: a linear map
-            return alpha @ sets
-        implied = op.implication(system.implication, alpha[:, :, None], sets[None])
-        return jnp.max(implied, axis=1)
-    used = np.flatnonzero(consequent >= 0)
-    implied = op.implication(
-        system.implication, strength[:, used, None], sets[consequent[used]][None]
+        # One strength per consequent set: the max (or sum) over the rules naming it.
+        pairs = []
+        for j in range(sets.shape[0]):
+            rules = np.flatnonzero(consequent == j)
+            if rules.size:
+                alpha = strength[rules[0]]
+                for r in rules[1:]:
+                    alpha = (
+                        jnp.maximum(alpha, strength[r])
+                        if system.aggregation == "max"
+                        else alpha + strength[r]
+                    )
+                pairs.append((alpha, sets[j]))
+    else:
+        pairs = [
+            (strength[r], sets[consequent[r]]) for r in np.flatnonzero(consequent >= 0)
+        ]
+    if not pairs:
+        return jnp.zeros((strength[0].shape[0], z.shape[0]), z.dtype)
+    # Materialise the strengths and the sampled sets before the grid loop: without
+    # the barrier XLA fuses the rule evaluation and the membership functions into it
+    # and recomputes them at every (input, grid point).
+    alphas, sets_used = zip(*pairs, strict=True)
+    alphas, sets_used = jax.lax.optimization_barrier(
+        (jnp.stack(alphas, axis=-1), jnp.stack(sets_used))
     )
-    return op.aggregation(system.aggregation, implied, axis=1)
+    pairs = [(alphas[:, k], sets_used[k]) for k in range(len(pairs))]
+    agg = None
+    for a, mu in pairs:
+        implied = op.implication(system.implication, a[:, None], mu[None, :])
+        if agg is None:
+            agg = implied
+        elif system.aggregation == "max":
+            agg = jnp.maximum(agg, implied)
+        elif system.aggregation == "sum":
+            agg = agg + implied
+        else:
+            agg = agg + implied - agg * implied
+    return agg
 
 
 def _sugeno_output(system: FuzzySystem, params: Params, x, strength, o: int):
@@ -143,15 +191,19 @@ def _sugeno_output(system: FuzzySystem, params: Params, x, strength, o: int):
     values = []
     for t in var.terms:
         p = params.outputs[var.name][t.name]
-        values.append(jnp.broadcast_to(p[0], x.shape[:1]) if t.shape == "constant"
-                      else x_safe @ p[:-1] + p[-1])
-    values = jnp.stack(values, axis=-1)[:, consequent[used]]  # (B, R_o)
+        values.append(
+            jnp.broadcast_to(p[0], x.shape[:1])
+            if t.shape == "constant"
+            else x_safe @ p[:-1] + p[-1]
+        )
+    values = jnp.stack([values[consequent[r]] for r in used], axis=-1)  # (B, R_o)
+    weights = jnp.stack([strength[r] for r in used], axis=-1)
     default = system.default_values()[o]
-    return dz.SUGENO[system.defuzzifier](strength[:, used], values, default)
+    return dz.SUGENO[system.defuzzifier](weights, values, default)
 
 
 def _evaluate_rows(system: FuzzySystem, params: Params, x):
-    strength = _rule_strengths(system, params, x)
+    strength = _strength_columns(system, params, x)
     outputs = []
     for o in range(len(system.outputs)):
         if system.kind == "sugeno":
@@ -170,7 +222,9 @@ def _chunked(fn, x, chunk: int = CHUNK):
     if B <= chunk:
         return fn(x)
     n_chunks = -(-B // chunk)
-    padded = jnp.concatenate([x, jnp.zeros((n_chunks * chunk - B, x.shape[1]), x.dtype)])
+    padded = jnp.concatenate(
+        [x, jnp.zeros((n_chunks * chunk - B, x.shape[1]), x.dtype)]
+    )
     out = jax.lax.map(fn, padded.reshape(n_chunks, chunk, x.shape[1]))
     return out.reshape(n_chunks * chunk, *out.shape[2:])[:B]
 
@@ -229,7 +283,7 @@ def aggregated_output(system: FuzzySystem, params: Params, x) -> OutputSets:
     system.check_params(params)
     x = _check_input(system, x)
     rows = x.reshape(-1, x.shape[-1])
-    strength = _rule_strengths(system, params, rows)
+    strength = _strength_columns(system, params, rows)
     grids, sets = [], []
     for o in range(len(system.outputs)):
         z = _output_grid(system, o, rows.dtype)

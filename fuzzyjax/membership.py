@@ -7,19 +7,48 @@ kinks, for zero-width sets (a step or a spike) and for inputs far off the univer
 
 Parameter conventions (the order in which a term stores its parameters):
 
-========== ======================== =============================================
-shape      parameters               meaning
-========== ======================== =============================================
-triangle   ``(a, b, c)``            feet ``a``, ``c``, peak ``b``
-trapezoid  ``(a, b, c, d)``         feet ``a``, ``d``, shoulders ``b``, ``c``;
-                                    ``a = b = -inf`` or ``c = d = inf`` make open
-                                    shoulders (flat at 1 beyond ``b`` or ``c``)
-gaussian   ``(mean, sigma)``        ``exp(-(x - mean)^2 / (2 sigma^2))``
-bell       ``(a, b, c)``            ``1 / (1 + |(x - c) / a|^(2 b))`` (MATLAB gbellmf)
-sigmoid    ``(slope, center)``      ``1 / (1 + exp(-slope (x - center)))``
-constant   ``(c,)``                 Sugeno consequent ``c``
-linear     ``(k_1, ..., k_n, c)``   Sugeno consequent ``k . x + c``
-========== ======================== =============================================
+================== ========================== ======================================
+shape              parameters                 meaning
+================== ========================== ======================================
+triangle           ``(a, b, c)``              feet ``a``, ``c``, peak ``b``
+trapezoid          ``(a, b, c, d)``           feet ``a``, ``d``, shoulders ``b``,
+                                              ``c``; ``a = b = -inf`` or
+                                              ``c = d = inf`` make open shoulders
+                                              (flat at 1 beyond ``b`` or ``c``)
+gaussian           ``(mean, sigma)``          ``exp(-(x - mean)^2 / (2 sigma^2))``
+bell               ``(a, b, c)``              ``1 / (1 + |(x - c) / a|^(2 b))``
+                                              (MATLAB gbellmf)
+sigmoid            ``(slope, center)``        ``1 / (1 + exp(-slope (x - center)))``
+gaussian2          ``(mean1, sigma1,          a Gaussian's left flank below
+                   mean2, sigma2)``           ``mean1``, another's right flank above
+                                              ``mean2``, 1 between (MATLAB gauss2mf,
+                                              fuzzylite GaussianProduct)
+sshape             ``(a, b)``                 spline from 0 at ``a`` to 1 at ``b``
+                                              (MATLAB smf); ``a == b`` is a step
+zshape             ``(a, b)``                 spline from 1 at ``a`` to 0 at ``b``
+                                              (MATLAB zmf)
+pishape            ``(a, b, c, d)``           ``sshape(a, b) * zshape(c, d)``
+                                              (MATLAB pimf)
+rectangle          ``(a, b)``                 1 on ``[a, b]``, 0 elsewhere
+sigmoid_difference ``(slope1, center1,        ``|sigmoid(slope1, center1) -
+                   slope2, center2)``         sigmoid(slope2, center2)|`` (MATLAB
+                                              dsigmf, fuzzylite SigmoidDifference)
+sigmoid_product    ``(slope1, center1,        ``sigmoid(slope1, center1) *
+                   slope2, center2)``         sigmoid(slope2, center2)`` (psigmf)
+ramp               ``(start, end)``           linear from 0 at ``start`` to 1 at
+                                              ``end``, either direction; 0 when
+                                              ``start == end`` (fuzzylite Ramp)
+cosine             ``(center, width)``        ``(1 + cos(2 pi (x - center) / width))
+                                              / 2`` within ``width / 2`` of
+                                              ``center``, else 0 (fuzzylite Cosine)
+spike              ``(center, width)``        ``exp(-|10 (x - center) / width|)``
+                                              (fuzzylite Spike)
+concave            ``(inflection, end)``      ``(e - i) / (2 e - i - x)`` below
+                                              ``end``, 1 from it; mirrored when
+                                              ``inflection > end`` (fuzzylite)
+constant           ``(c,)``                   Sugeno consequent ``c``
+linear             ``(k_1, ..., k_n, c)``     Sugeno consequent ``k . x + c``
+================== ========================== ======================================
 """
 
 from __future__ import annotations
@@ -92,6 +121,106 @@ def sigmoid(x, slope, center):
     return 1.0 / (1.0 + jnp.exp(-z))
 
 
+def _spline_rise(x, a, b):
+    """S-spline flank: 0 up to ``a``, 1 from ``b`` on, ``2 t^2`` then ``1 - 2 (1-t)^2``.
+
+    ``a == -inf`` is 1 everywhere; ``a == b`` is a step at ``b`` (as MATLAB's smf).
+    """
+    width = b - a
+    sloped = (width > 0) & jnp.isfinite(width)
+    safe_width = jnp.where(sloped, width, 1.0)
+    safe_a = jnp.where(jnp.isfinite(a), a, 0.0)
+    t = jnp.clip((x - safe_a) / safe_width, 0.0, 1.0)
+    spline = jnp.where(t <= 0.5, 2.0 * t * t, 1.0 - 2.0 * (1.0 - t) ** 2)
+    step = jnp.where(x >= b, 1.0, 0.0)
+    return jnp.where(jnp.isneginf(a), 1.0, jnp.where(sloped, spline, step))
+
+
+def gaussian2(x, mean1, sigma1, mean2, sigma2):
+    """Two-sided Gaussian: ``gaussian(mean1, sigma1)`` below ``mean1``, 1 between the
+    means, ``gaussian(mean2, sigma2)`` above ``mean2`` (the product of the flanks)."""
+    left = jnp.where(x < mean1, gaussian(x, mean1, sigma1), 1.0)
+    right = jnp.where(x > mean2, gaussian(x, mean2, sigma2), 1.0)
+    return left * right
+
+
+def sshape(x, a, b):
+    """S-shaped spline rising from 0 at ``a`` to 1 at ``b`` (MATLAB smf)."""
+    return _spline_rise(x, a, b)
+
+
+def zshape(x, a, b):
+    """Z-shaped spline falling from 1 at ``a`` to 0 at ``b`` (MATLAB zmf)."""
+    return _spline_rise(-x, -b, -a)
+
+
+def pishape(x, a, b, c, d):
+    """Pi-shaped spline: rises on ``[a, b]``, 1 on ``[b, c]``, falls on ``[c, d]``."""
+    return _spline_rise(x, a, b) * _spline_rise(-x, -d, -c)
+
+
+def rectangle(x, a, b):
+    """1 on the closed interval ``[a, b]``, 0 elsewhere."""
+    return jnp.where((x >= a) & (x <= b), 1.0, 0.0)
+
+
+def sigmoid_difference(x, slope1, center1, slope2, center2):
+    """``|sigmoid(slope1, center1) - sigmoid(slope2, center2)|`` (MATLAB dsigmf)."""
+    return jnp.abs(sigmoid(x, slope1, center1) - sigmoid(x, slope2, center2))
+
+
+def sigmoid_product(x, slope1, center1, slope2, center2):
+    """``sigmoid(slope1, center1) * sigmoid(slope2, center2)`` (MATLAB psigmf)."""
+    return sigmoid(x, slope1, center1) * sigmoid(x, slope2, center2)
+
+
+def ramp(x, start, end):
+    """Linear from 0 at ``start`` to 1 at ``end`` (falling when ``end < start``).
+
+    As fuzzylite's Ramp: 1 beyond ``end``, 0 beyond ``start``, and 0 everywhere when
+    ``start == end``.
+    """
+    rising = _rise(x, start, end)
+    falling = _fall(x, end, start)
+    return jnp.where(start < end, rising, jnp.where(start > end, falling, 0.0))
+
+
+def cosine(x, center, width):
+    """Raised cosine of total width ``width`` around ``center``; 0 outside it.
+
+    ``width == 0`` is a spike (1 at ``center``, 0 elsewhere).
+    """
+    span = jnp.abs(width)
+    positive = span > 0
+    safe = jnp.where(positive, span, 1.0)
+    t = jnp.where(positive, (x - center) / safe, jnp.where(x == center, 0.0, 1.0))
+    inside = jnp.abs(t) <= 0.5
+    t = jnp.clip(t, -0.5, 0.5)
+    return jnp.where(inside, 0.5 * (1.0 + jnp.cos(2.0 * jnp.pi * t)), 0.0)
+
+
+def spike(x, center, width):
+    """``exp(-|10 (x - center) / width|)``; ``width == 0`` is 1 at ``center`` only."""
+    span = jnp.abs(width)
+    positive = span > 0
+    safe = jnp.where(positive, span, 1.0)
+    t = jnp.where(
+        positive, 10.0 * (x - center) / safe, jnp.where(x == center, 0.0, 1e3)
+    )
+    return jnp.exp(-jnp.clip(jnp.abs(t), 0.0, MAX_EXPONENT))
+
+
+def concave(x, inflection, end):
+    """fuzzylite's Concave: ``(e - i) / (2 e - i - x)`` below ``end`` and 1 from it
+    when ``inflection <= end``; mirrored (``(i - e) / (i - 2 e + x)`` above ``end``)
+    when ``inflection > end``. The value is 0.5 at the inflection point."""
+    increasing = inflection <= end
+    below = jnp.where(increasing, x < end, x > end)
+    gap = jnp.abs(end - inflection)
+    distance = jnp.where(below, jnp.abs(end - x), 1.0)
+    return jnp.where(below, gap / (gap + distance), 1.0)
+
+
 class Shape(NamedTuple):
     """A membership shape: its function and the names of its parameters in order."""
 
@@ -106,6 +235,21 @@ SHAPES: dict[str, Shape] = {
     "gaussian": Shape(gaussian, ("mean", "sigma"), False),
     "bell": Shape(bell, ("a", "b", "c"), False),
     "sigmoid": Shape(sigmoid, ("slope", "center"), False),
+    "gaussian2": Shape(gaussian2, ("mean1", "sigma1", "mean2", "sigma2"), False),
+    "sshape": Shape(sshape, ("a", "b"), True),
+    "zshape": Shape(zshape, ("a", "b"), True),
+    "pishape": Shape(pishape, ("a", "b", "c", "d"), True),
+    "rectangle": Shape(rectangle, ("a", "b"), True),
+    "sigmoid_difference": Shape(
+        sigmoid_difference, ("slope1", "center1", "slope2", "center2"), False
+    ),
+    "sigmoid_product": Shape(
+        sigmoid_product, ("slope1", "center1", "slope2", "center2"), False
+    ),
+    "ramp": Shape(ramp, ("start", "end"), False),
+    "cosine": Shape(cosine, ("center", "width"), False),
+    "spike": Shape(spike, ("center", "width"), False),
+    "concave": Shape(concave, ("inflection", "end"), False),
 }
 
 # Sugeno consequents: functions of the crisp inputs, not membership functions.

@@ -2,15 +2,12 @@
 
 from __future__ import annotations
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg") if matplotlib.get_backend().lower() == "agg" else None
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .inference import evaluate  # noqa: E402
-from .membership import membership  # noqa: E402
-from .system import FuzzySystem, Params  # noqa: E402
+from .inference import evaluate
+from .membership import membership
+from .system import FuzzySystem, Params
 
 
 def plot_variable(variable, term_params: dict, ax=None, samples: int = 721):
@@ -18,7 +15,7 @@ def plot_variable(variable, term_params: dict, ax=None, samples: int = 721):
 
     Args:
         variable: a ``fuzzyjax.Variable``.
-        term_params: ``{term: parameter vector}`` (for example ``params.inputs["e_d"]``).
+        term_params: ``{term: parameter vector}``, e.g. ``params.inputs["e_d"]``.
         ax: an axes to draw on (a new figure when omitted).
         samples: number of sample points.
 
@@ -104,7 +101,7 @@ def plot_surface(
 
 
 def plot_surfaces(system: FuzzySystem, params: Params, **kwargs):
-    """Control surfaces of every output over the first two inputs. Returns the figure."""
+    """Control surfaces of each output over the first two inputs; returns the figure."""
     n = len(system.outputs)
     fig = plt.figure(figsize=(6 * n, 4.5))
     for o in range(n):

@@ -80,7 +80,9 @@ def vector_to_params(vector, params: Params) -> Params:
     """
     vector = jnp.asarray(vector)
     if vector.shape != (9,):
-        raise ValueError(f"the paper's decision vector has 9 numbers, got {vector.shape}")
+        raise ValueError(
+            f"the paper's decision vector has 9 numbers, got {vector.shape}"
+        )
     distance, heading = _peaks(vector)
     inputs = {
         "e_d": dict(

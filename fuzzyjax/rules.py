@@ -1,4 +1,6 @@
-"""Rules: ``if e_d is ZD and e_theta is ZA then V is SS and omega is ZAV`` (Section 3.2).
+"""Rules such as ``if e_d is ZD and e_theta is ZA then V is SS and omega is ZAV``.
+
+Section 3.2 of the paper.
 
 A ``Rule`` refers to variables and terms by name; ``fuzzyjax.system.FuzzySystem``
 checks the names against its variables and compiles the rules into index tables. Rules
@@ -45,7 +47,7 @@ class Rule:
         object.__setattr__(self, "weight", float(self.weight))
         if self.connective not in CONNECTIVES:
             raise ValueError(
-                f"rule {self}: connective must be 'and' or 'or', got {self.connective!r}"
+                f"connective must be 'and' or 'or', got {self.connective!r}"
             )
         if not self.antecedent:
             raise ValueError("a rule needs at least one antecedent clause")
@@ -110,7 +112,9 @@ def parse_rule(text: str) -> Rule:
     try:
         w = 1.0 if weight is None else float(weight)
     except ValueError:
-        raise ValueError(f"rule {source!r}: weight {weight!r} is not a number") from None
+        raise ValueError(
+            f"rule {source!r}: weight {weight!r} is not a number"
+        ) from None
     return Rule(
         tuple(antecedent), tuple(consequent), joins.pop() if joins else "and", w
     )
@@ -136,7 +140,9 @@ def rules_from_table(
     for i, row in enumerate(rows):
         row = tuple(row)
         if len(row) != width:
-            raise ValueError(f"rule table row {i}: {len(row)} entries, expected {width}")
+            raise ValueError(
+                f"rule table row {i}: {len(row)} entries, expected {width}"
+            )
         antecedent = []
         for name, entry in zip(input_names, row[: len(input_names)], strict=True):
             if entry is None:

@@ -90,7 +90,10 @@ class FuzzySystem:
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
         set_("inputs", tuple(self.inputs))
         set_("outputs", tuple(self.outputs))
-        set_("rules", tuple(r if isinstance(r, Rule) else parse_rule(r) for r in self.rules))
+        set_(
+            "rules",
+            tuple(r if isinstance(r, Rule) else parse_rule(r) for r in self.rules),
+        )
         if not self.inputs or not self.outputs:
             raise ValueError("a system needs at least one input and one output")
         names = [v.name for v in self.inputs + self.outputs]
@@ -105,10 +108,14 @@ class FuzzySystem:
         operators.check_method("or_method", self.or_method, operators.OR_METHODS)
         operators.check_method("implication", self.implication, operators.IMPLICATIONS)
         operators.check_method("aggregation", self.aggregation, operators.AGGREGATIONS)
-        allowed = MAMDANI_DEFUZZIFIERS if self.kind == "mamdani" else SUGENO_DEFUZZIFIERS
+        allowed = (
+            MAMDANI_DEFUZZIFIERS if self.kind == "mamdani" else SUGENO_DEFUZZIFIERS
+        )
         operators.check_method(f"{self.kind} defuzzifier", self.defuzzifier, allowed)
         if not isinstance(self.resolution, int) or self.resolution < 2:
-            raise ValueError(f"resolution must be an integer >= 2, got {self.resolution}")
+            raise ValueError(
+                f"resolution must be an integer >= 2, got {self.resolution}"
+            )
         if self.grid not in ("endpoints", "midpoints"):
             raise ValueError(f"grid {self.grid!r} is not 'endpoints' or 'midpoints'")
         for v in self.inputs:
@@ -228,7 +235,9 @@ class FuzzySystem:
     def check_params(self, params: Params) -> None:
         """Raise a ``ValueError`` naming the first parameter of the wrong structure."""
         if not isinstance(params, Params):
-            raise ValueError(f"params must be fuzzyjax Params, got {type(params).__name__}")
+            raise ValueError(
+                f"params must be fuzzyjax Params, got {type(params).__name__}"
+            )
         for label, variables, block in (
             ("input", self.inputs, params.inputs),
             ("output", self.outputs, params.outputs),
@@ -267,6 +276,4 @@ class FuzzySystem:
         return "\n".join(lines)
 
 
-jax.tree_util.register_pytree_node(
-    FuzzySystem, lambda s: ((), s), lambda s, _: s
-)
+jax.tree_util.register_pytree_node(FuzzySystem, lambda s: ((), s), lambda s, _: s)

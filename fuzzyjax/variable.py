@@ -37,7 +37,8 @@ class Term:
             if any(math.isnan(p) for p in self.parameters):
                 raise ValueError(f"term {self.name!r}: parameters contain NaN")
             if spec.ordered and any(
-                q < p for p, q in zip(self.parameters, self.parameters[1:], strict=False)
+                q < p
+                for p, q in zip(self.parameters, self.parameters[1:], strict=False)
             ):
                 raise ValueError(
                     f"term {self.name!r}: {self.shape} parameters {self.parameters} "
