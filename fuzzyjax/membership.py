@@ -58,8 +58,9 @@ from typing import NamedTuple
 
 import jax.numpy as jnp
 
-# Exponent bound: exp(-MAX_EXPONENT) is below the smallest float64 normal, so clipping
-# an argument here changes no value but keeps every gradient finite.
+# Exponent bound: where a function's exponent passes it, the degree is set to exactly
+# 0 (or 1); the difference is below exp(-80) ~ 1.8e-35, and every exponential stays
+# finite, so values and gradients do too.
 MAX_EXPONENT = 80.0
 
 
@@ -98,8 +99,8 @@ def gaussian(x, mean, sigma):
     positive = spread > 0
     safe = jnp.where(positive, spread, 1.0)
     t = jnp.where(positive, (x - mean) / safe, jnp.where(x == mean, 0.0, 1e3))
-    t = jnp.clip(t, -jnp.sqrt(2 * MAX_EXPONENT), jnp.sqrt(2 * MAX_EXPONENT))
-    return jnp.exp(-0.5 * t * t)
+    q = 0.5 * jnp.square(jnp.clip(t, -1e3, 1e3))
+    return jnp.where(q >= MAX_EXPONENT, 0.0, jnp.exp(-jnp.minimum(q, MAX_EXPONENT)))
 
 
 def bell(x, a, b, c):
@@ -111,14 +112,16 @@ def bell(x, a, b, c):
     nonzero = t > 0
     log_t = jnp.log(jnp.where(nonzero, t, 1.0))
     exponent = jnp.clip(2.0 * b * log_t, -MAX_EXPONENT, MAX_EXPONENT)
-    power = jnp.where(nonzero, jnp.exp(exponent), 0.0)
-    return 1.0 / (1.0 + power)
+    value = jnp.where(nonzero, 1.0 / (1.0 + jnp.exp(exponent)), 1.0)
+    outside = (exponent >= MAX_EXPONENT) | (~positive & (x != c))
+    return jnp.where(outside, 0.0, value)
 
 
 def sigmoid(x, slope, center):
     """Logistic ``1 / (1 + exp(-slope (x - center)))``."""
     z = jnp.clip(slope * (x - center), -MAX_EXPONENT, MAX_EXPONENT)
-    return 1.0 / (1.0 + jnp.exp(-z))
+    value = 1.0 / (1.0 + jnp.exp(-z))
+    return jnp.where(z <= -MAX_EXPONENT, 0.0, jnp.where(z >= MAX_EXPONENT, 1.0, value))
 
 
 def _spline_rise(x, a, b):
