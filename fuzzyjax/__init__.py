@@ -8,6 +8,7 @@ The public API at a glance::
 """
 
 from . import defuzzify as defuzzify
+from . import io as io
 from . import membership as membership
 from . import operators as operators
 from . import presets as presets

@@ -271,4 +271,5 @@ def membership(shape: str, x, params):
         Degrees with the shape of ``x``.
     """
     spec = SHAPES[shape]
+    params = jnp.asarray(params)
     return spec.function(x, *(params[i] for i in range(len(spec.parameters))))

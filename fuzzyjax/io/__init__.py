@@ -1,0 +1,15 @@
+"""Interchange with other fuzzy tools: MATLAB ``.fis`` and fuzzylite ``.fll`` files.
+
+``load_fis`` / ``load_fll`` return ``(system, params)`` as the presets do;
+``save_fis`` / ``save_fll`` take ``(system, params, path)`` and write the values in
+``params`` (tuned or not). Files that cannot be read raise ``FormatError`` naming the
+file, the line and what was expected; systems a format cannot express raise
+``ValueError`` naming the feature, and nothing is written. See ``fuzzyjax.io.fis`` and
+``fuzzyjax.io.fll`` for what each format maps to.
+"""
+
+from .common import FormatError as FormatError
+from .fis import load_fis as load_fis
+from .fis import save_fis as save_fis
+from .fll import load_fll as load_fll
+from .fll import save_fll as save_fll

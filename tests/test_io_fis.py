@@ -1,0 +1,645 @@
+"""MATLAB .fis reading and writing (fuzzyjax.io.fis), and the membership shapes the
+formats brought in, checked against MATLAB's closed-form definitions."""
+
+from __future__ import annotations
+
+import math
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import fuzzyjax as fj
+from fuzzyjax import membership as mf
+from fuzzyjax.io import FormatError, load_fis, save_fis
+from fuzzyjax.io import fis as fisio
+from fuzzyjax.io.common import bake
+
+# ----------------------------------------------------------------- random systems
+MATLAB_SHAPES = (
+    "triangle",
+    "trapezoid",
+    "gaussian",
+    "bell",
+    "sigmoid",
+    "gaussian2",
+    "sshape",
+    "zshape",
+    "pishape",
+    "sigmoid_difference",
+    "sigmoid_product",
+)
+FUZZYLITE_ONLY_SHAPES = ("rectangle", "ramp", "cosine", "spike", "concave")
+
+
+def random_parameters(rng, shape, lo, hi):
+    """Valid parameters of ``shape`` for a universe ``(lo, hi)``, well inside it."""
+    span = hi - lo
+    u = lambda n: np.sort(rng.uniform(lo + 0.05 * span, hi - 0.05 * span, n))  # noqa: E731
+    width = lambda: rng.uniform(0.1, 0.3) * span  # noqa: E731
+    if shape == "triangle":
+        return tuple(u(3))
+    if shape == "trapezoid":
+        p = list(u(4))
+        side = rng.integers(3)
+        if side == 1:
+            p[0] = p[1] = -math.inf
+        elif side == 2:
+            p[2] = p[3] = math.inf
+        return tuple(p)
+    if shape == "gaussian":
+        return (u(1)[0], width())
+    if shape == "bell":
+        return (width(), rng.uniform(1.0, 3.0), u(1)[0])
+    if shape == "sigmoid":
+        return (rng.choice([-1, 1]) * 10.0 / span, u(1)[0])
+    if shape == "gaussian2":
+        c1, c2 = u(2)
+        return (c1, width(), c2, width())
+    if shape in ("sshape", "zshape", "rectangle"):
+        return tuple(u(2))
+    if shape == "pishape":
+        return tuple(u(4))
+    if shape in ("sigmoid_difference", "sigmoid_product"):
+        c1, c2 = u(2)
+        s = 20.0 / span
+        return (s, c1, s if shape == "sigmoid_difference" else -s, c2)
+    if shape == "ramp":
+        return tuple(u(2)[:: rng.choice([-1, 1])])
+    if shape in ("cosine", "spike"):
+        return (u(1)[0], 2 * width())
+    if shape == "concave":
+        return tuple(u(2)[:: rng.choice([-1, 1])])
+    raise AssertionError(shape)
+
+
+def random_system(
+    rng,
+    kind="mamdani",
+    shapes=MATLAB_SHAPES,
+    defaults=False,
+    sugeno_operators=True,
+    defuzzifiers=("centroid", "bisector", "mom", "som", "lom"),
+):
+    """A random, valid system and its parameters (the terms' own values)."""
+    n_in, n_out = int(rng.integers(1, 4)), int(rng.integers(1, 3))
+
+    def variable(name, lo, hi, term_shapes):
+        n = int(rng.integers(2, 5))
+        terms = []
+        for j in range(n):
+            shape = term_shapes[int(rng.integers(len(term_shapes)))]
+            if shape == "constant":
+                p = (rng.uniform(lo, hi),)
+            elif shape == "linear":
+                p = tuple(rng.uniform(-1, 1, n_in + 1))
+            else:
+                p = random_parameters(rng, shape, lo, hi)
+            terms.append(fj.Term(f"t{j}", shape, p))
+        return fj.Variable(name, (lo, hi), tuple(terms))
+
+    def universe():
+        lo = rng.uniform(-10, 10)
+        return lo, lo + rng.uniform(1, 20)
+
+    inputs = tuple(variable(f"x{i}", *universe(), shapes) for i in range(n_in))
+    out_shapes = shapes if kind == "mamdani" else ("constant", "linear")
+    outputs = tuple(variable(f"y{o}", *universe(), out_shapes) for o in range(n_out))
+    rules = []
+    for _ in range(int(rng.integers(2, 8))):
+        chosen = [i for i in range(n_in) if rng.random() < 0.7] or [0]
+        antecedent = tuple(
+            (
+                inputs[i].name,
+                inputs[i].terms[int(rng.integers(len(inputs[i].terms)))].name,
+                bool(rng.random() < 0.3),
+            )
+            for i in chosen
+        )
+        targets = [o for o in range(n_out) if rng.random() < 0.7] or [0]
+        consequent = tuple(
+            (
+                outputs[o].name,
+                outputs[o].terms[int(rng.integers(len(outputs[o].terms)))].name,
+            )
+            for o in targets
+        )
+        weight = 1.0 if rng.random() < 0.5 else float(rng.uniform(0.1, 1.0))
+        connective = "or" if rng.random() < 0.3 else "and"
+        rules.append(fj.Rule(antecedent, consequent, connective, weight))
+    options = dict(
+        and_method=str(rng.choice(["min", "product"])),
+        or_method=str(rng.choice(["max", "probor"])),
+    )
+    if kind == "mamdani":
+        options.update(
+            implication=str(rng.choice(["min", "product"])),
+            aggregation=str(rng.choice(["max", "sum", "probor"])),
+            defuzzifier=str(rng.choice(list(defuzzifiers))),
+            resolution=int(rng.integers(11, 102)),
+            grid=str(rng.choice(["endpoints", "midpoints"])),
+        )
+    else:
+        options["defuzzifier"] = str(rng.choice(["weighted_average", "weighted_sum"]))
+        if sugeno_operators:
+            options["implication"] = str(rng.choice(["min", "product"]))
+            options["aggregation"] = str(rng.choice(["max", "sum", "probor"]))
+    if defaults:
+        options["defaults"] = tuple(
+            None if rng.random() < 0.5 else float(rng.uniform(*v.universe))
+            for v in outputs
+        )
+    system = fj.FuzzySystem(inputs, outputs, rules, kind=kind, name="random", **options)
+    return system, system.init_params()
+
+
+def same_params(a, b) -> bool:
+    leaves_a, tree_a = jax.tree_util.tree_flatten(a)
+    leaves_b, tree_b = jax.tree_util.tree_flatten(b)
+    return tree_a == tree_b and all(
+        np.array_equal(np.asarray(x), np.asarray(y))
+        for x, y in zip(leaves_a, leaves_b, strict=True)
+    )
+
+
+def assert_round_trip(system, params, loaded):
+    """``loaded`` is ``system`` with the values of ``params``, exactly."""
+    system2, params2 = loaded
+    assert system2 == bake(system, params, "test")
+    assert same_params(params2, bake(system, params, "test").init_params())
+
+
+# ---------------------------------------------------------------------- round trips
+@pytest.mark.parametrize("optimised", [False, True])
+def test_paper_controller_round_trip(tmp_path, optimised):
+    system, params = fj.presets.paper_controller(optimised=optimised)
+    path = tmp_path / "paper.fis"
+    save_fis(system, params, path)
+    loaded = load_fis(path)
+    assert_round_trip(system, params, loaded)
+    if not optimised:
+        assert loaded[0] == system  # same system, same params: same outputs
+        return
+    x = np.random.default_rng(0).uniform([0, -180], [100, 180], (500, 2))
+    np.testing.assert_array_equal(
+        np.asarray(fj.evaluate(*loaded, x)), np.asarray(fj.evaluate(system, params, x))
+    )
+
+
+def test_saves_the_params_values_not_the_initial_terms(tmp_path):
+    system, params = fj.presets.paper_controller(optimised=True)
+    text = fisio.dumps(system, params)
+    assert "9.428" in text  # b1 of the published optimum, not the default 15
+    assert "MF2='SD':'trimf',[0 15 30]" not in text
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_random_systems_round_trip(seed):
+    rng = np.random.default_rng(seed)
+    kind = "mamdani" if seed % 3 else "sugeno"
+    system, params = random_system(rng, kind)
+    text = fisio.dumps(system, params)
+    assert_round_trip(system, params, fisio.loads(text))
+
+
+def test_random_system_gives_the_same_outputs():
+    rng = np.random.default_rng(101)
+    system, params = random_system(rng, "mamdani")
+    loaded = fisio.loads(fisio.dumps(system, params))
+    lo = np.array([v.universe[0] for v in system.inputs])
+    hi = np.array([v.universe[1] for v in system.inputs])
+    x = rng.uniform(lo, hi, (200, len(lo)))
+    np.testing.assert_array_equal(
+        np.asarray(fj.evaluate(*loaded, x)), np.asarray(fj.evaluate(system, params, x))
+    )
+
+
+def test_fuzzylite_mfs_round_trip_when_allowed():
+    rng = np.random.default_rng(7)
+    system, params = random_system(rng, shapes=FUZZYLITE_ONLY_SHAPES)
+    with pytest.raises(ValueError, match="MATLAB cannot read"):
+        fisio.dumps(system, params)
+    text = fisio.dumps(system, params, fuzzylite_mfs=True)
+    assert_round_trip(system, params, fisio.loads(text))
+
+
+def test_grid_comes_from_the_comment_or_the_arguments():
+    system, params = fj.presets.paper_controller()
+    text = fisio.dumps(system, params)
+    assert text.startswith("% fuzzyjax: resolution=201 grid=endpoints\n[System]")
+    loaded, _ = fisio.loads(text, resolution=51, grid="midpoints")
+    assert (loaded.resolution, loaded.grid) == (51, "midpoints")
+    bare, _ = fisio.loads(text.split("\n", 1)[1])
+    assert (bare.resolution, bare.grid) == (fisio.MATLAB_RESOLUTION, "endpoints")
+
+
+def test_open_shoulders_are_written_as_inf_and_read_in_any_spelling():
+    system, params = fj.presets.paper_controller()
+    text = fisio.dumps(system, params)
+    assert "MF1='ZD':'trapmf',[-Inf -Inf 0 " in text
+    assert "'trapmf',[50 151 Inf Inf]" in text
+    lower = text.replace("-Inf -Inf", "-inf -inf").replace("Inf Inf", "inf inf")
+    assert fisio.loads(lower)[0] == fisio.loads(text)[0]
+
+
+# ---------------------------------------------------------------- hand-written files
+HAND_WRITTEN_MAMDANI = """\
+% The tipping problem, as in MATLAB's documentation, written by hand.
+%   two inputs, one output, three rules
+
+[System]
+Name = 'tipper'
+Type='mamdani'
+Version=2.0
+NumInputs=2
+NumOutputs=1
+NumRules=3
+AndMethod='min'
+OrMethod='max'
+ImpMethod='min'
+AggMethod='max'
+DefuzzMethod='centroid'
+
+[Input1]
+Name='service'
+Range=[0 10]
+NumMFs=3
+MF1='poor':'gaussmf',[1.5 0]
+MF2='good':'gaussmf',[1.5 5]
+MF3='excellent':'gaussmf',[1.5 10]
+
+   [Input2]
+Name='food'
+Range=[0,10]
+NumMFs=2
+# a comment in the middle
+MF1 = 'rancid' : 'trapmf' , [ -Inf -Inf 1 3 ]
+MF2='delicious':'trapmf',[7 9 Inf Inf]
+
+[Output1]
+Name='tip'
+Range=[0 30]
+NumMFs=3
+MF1='cheap':'trimf',[0 5 10]
+MF2='average':'trimf',[10 15 20]
+MF3='generous':'trimf',[20 25 30]
+
+[Rules]
+1 1, 1 (1) : 2
+2 0, 2 (1) : 1
+3 2, 3 (0.5) : 2
+"""
+
+HAND_WRITTEN_SUGENO = """\
+[System]
+Name='tippersg'
+Type='sugeno'
+NumInputs=2
+NumOutputs=1
+NumRules=3
+DefuzzMethod='wtaver'
+
+[Input1]
+Name='service'
+Range=[0 10]
+NumMFs=2
+MF1='poor':'gbellmf',[2 4 0]
+MF2='good':'sigmf',[2 5]
+
+[Input2]
+Name='food'
+Range=[0 10]
+NumMFs=2
+MF1='rancid':'zmf',[1 4]
+MF2='delicious':'smf',[6 9]
+
+[Output1]
+Name='tip'
+Range=[0 30]
+NumMFs=2
+MF1='cheap':'constant',[5]
+MF2='generous':'linear',[1 0.5 10]
+
+[Rules]
+1 -2, 1 (1) : 1
+2 2, 2 (1) : 2
+0 1, 1 (0.25) : 1
+"""
+
+
+def test_hand_written_mamdani_file_loads(tmp_path):
+    path = tmp_path / "tipper.fis"
+    path.write_text(HAND_WRITTEN_MAMDANI)
+    system, params = load_fis(path)
+    assert system.name == "tipper"
+    assert system.input_names == ("service", "food")
+    assert system.inputs[1].terms[0] == fj.Term(
+        "rancid", "trapezoid", (-math.inf, -math.inf, 1, 3)
+    )
+    assert system.inputs[0].terms[1] == fj.Term("good", "gaussian", (5, 1.5))
+    assert [str(r) for r in system.rules] == [
+        "if service is poor or food is rancid then tip is cheap",
+        "if service is good then tip is average",
+        "if service is excellent or food is delicious then tip is generous with 0.5",
+    ]
+    assert (system.resolution, system.grid) == (101, "endpoints")
+    y = fj.evaluate(system, params, jnp.array([[5.0, 5.0]]))
+    assert abs(float(y[0, 0]) - 15.0) < 0.1  # mostly 'average'
+
+
+def test_hand_written_sugeno_file_loads():
+    system, params = fisio.loads(HAND_WRITTEN_SUGENO)
+    assert system.kind == "sugeno"
+    assert (system.and_method, system.or_method) == ("product", "probor")
+    assert system.defuzzifier == "weighted_average"
+    assert system.outputs[0].terms[1] == fj.Term("generous", "linear", (1, 0.5, 10))
+    assert system.inputs[0].terms[0] == fj.Term("poor", "bell", (2, 4, 0))
+    assert system.rules[0].antecedent == (
+        ("service", "poor", False),
+        ("food", "delicious", True),
+    )
+    assert system.rules[1].connective == "or"
+    assert system.rules[2].antecedent == (("food", "rancid", False),)
+    x = np.array([[3.0, 7.0]])
+    # by hand: w_i = rule strengths, z = 5 (cheap) or 3 + 3.5 + 10 (generous)
+    s, g = 1 / (1 + (3 / 2) ** 8), 1 / (1 + math.exp(-2 * (3 - 5)))
+    rancid = 0.0
+    delicious = 2 * ((7 - 6) / 3) ** 2
+    w = np.array(
+        [s * (1 - delicious), g + delicious - g * delicious, 0.25 * rancid], float
+    )
+    z = np.array([5.0, 3 + 3.5 + 10, 5.0])
+    expected = (w * z).sum() / w.sum()
+    y = float(fj.evaluate(system, params, x)[0, 0])
+    assert abs(y - expected) < 1e-4 * abs(expected)
+
+
+def test_old_rule_form_without_punctuation_loads():
+    text = HAND_WRITTEN_MAMDANI.replace("1 1, 1 (1) : 2", "1 1 1 1 2")
+    system, _ = fisio.loads(text)
+    assert system.rules[0].connective == "or"
+
+
+# ------------------------------------------------------------------------ bad input
+def error_of(text) -> FormatError:
+    with pytest.raises(FormatError) as info:
+        fisio.loads(text, "bad.fis")
+    return info.value
+
+
+def line_of(text: str, fragment: str) -> int:
+    for n, line in enumerate(text.splitlines(), start=1):
+        if fragment in line:
+            return n
+    raise AssertionError(fragment)
+
+
+def test_truncated_file_names_the_end_and_what_was_expected():
+    cut = HAND_WRITTEN_MAMDANI[: HAND_WRITTEN_MAMDANI.index("[Output1]")]
+    e = error_of(cut)
+    assert e.line == len(cut.splitlines())
+    assert "[Output1]" in e.reason and "file ends" in e.reason
+    assert str(e).startswith("bad.fis, line ")
+    mid_mfs = HAND_WRITTEN_MAMDANI[: HAND_WRITTEN_MAMDANI.index("MF3='excellent'")]
+    e = error_of(mid_mfs)
+    assert "MF3" in e.reason and "file ends" in e.reason
+
+
+def test_truncated_rules_disagree_with_num_rules():
+    cut = HAND_WRITTEN_MAMDANI.replace("3 2, 3 (0.5) : 2\n", "")
+    e = error_of(cut)
+    assert "NumRules=3" in e.reason and "2" in e.reason
+    e = error_of(HAND_WRITTEN_MAMDANI.replace("NumRules=3", "NumRules=2"))
+    assert e.line == line_of(HAND_WRITTEN_MAMDANI, "NumRules")
+    assert "NumRules=2" in e.reason and "has 3" in e.reason
+
+
+def test_unknown_membership_function():
+    text = HAND_WRITTEN_MAMDANI.replace("'gaussmf',[1.5 5]", "'wavymf',[1.5 5]")
+    e = error_of(text)
+    assert e.line == line_of(text, "wavymf")
+    assert "'wavymf' is not supported" in e.reason and "trimf" in e.reason
+
+
+def test_discrete_membership_function_is_refused():
+    text = HAND_WRITTEN_MAMDANI.replace("'gaussmf',[1.5 5]", "'discretemf',[0 0 1 1]")
+    assert "'discretemf' is not supported" in error_of(text).reason
+
+
+def test_rule_naming_a_missing_term():
+    text = HAND_WRITTEN_MAMDANI.replace("2 0, 2 (1) : 1", "4 0, 2 (1) : 1")
+    e = error_of(text)
+    assert e.line == line_of(text, "4 0, 2")
+    assert "index 4" in e.reason and "'service'" in e.reason and "has 3" in e.reason
+
+
+def test_wrong_parameter_count():
+    text = HAND_WRITTEN_MAMDANI.replace("[10 15 20]", "[10 15]")
+    e = error_of(text)
+    assert e.line == line_of(text, "'average'")
+    assert "trimf takes 3 parameters" in e.reason and "got 2" in e.reason
+    text = HAND_WRITTEN_SUGENO.replace("[1 0.5 10]", "[1 10]")
+    e = error_of(text)
+    assert "linear takes 3 parameters" in e.reason
+
+
+def test_num_mfs_disagreeing_with_the_mfs():
+    text = HAND_WRITTEN_MAMDANI.replace("NumMFs=2", "NumMFs=3")
+    e = error_of(text)
+    assert "NumMFs=3" in e.reason and "MF3" in e.reason
+    text = HAND_WRITTEN_MAMDANI.replace("NumMFs=3\nMF1='poor'", "NumMFs=2\nMF1='poor'")
+    assert "beyond NumMFs=2" in error_of(text).reason
+
+
+@pytest.mark.parametrize(
+    "old, new, expected",
+    [
+        ("2 0, 2 (1) : 1", "2 0, -2 (1) : 1", "negated consequent"),
+        ("AndMethod='min'", "AndMethod='myand'", "AndMethod 'myand' is not supported"),
+        ("Type='mamdani'", "Type='type-2'", "Type 'type-2' is not supported"),
+        ("2 0, 2 (1) : 1", "2 0, 2 (1) : 3", "connective must be 1 (AND) or 2 (OR)"),
+        ("2 0, 2 (1) : 1", "2 0, 2 (1.5) : 1", "weight must be in [0, 1]"),
+        ("2 0, 2 (1) : 1", "2 0 1, 2 (1) : 1", "needs 2 input and 1 output"),
+        ("2 0, 2 (1) : 1", "0 0, 2 (1) : 1", "at least one input index"),
+        ("Range=[0 30]", "Range=[30 0]", "finite lo < hi"),
+        ("Name='service'", "Name='ser vice'", "must be an identifier"),
+        ("[0 5 10]", "[5 0 10]", "non-decreasing"),
+        ("NumInputs=2", "NumInputs=two", "whole number"),
+        ("DefuzzMethod='centroid'", "Defuzz='centroid'", "unknown key 'defuzz'"),
+    ],
+)
+def test_bad_input_names_the_line(old, new, expected):
+    text = HAND_WRITTEN_MAMDANI.replace(old, new, 1)
+    e = error_of(text)
+    assert expected in e.reason
+    if "Defuzz=" not in new:
+        assert e.line == line_of(text, new.strip())
+
+
+def test_nothing_half_loaded_and_file_errors_name_the_path(tmp_path):
+    path = tmp_path / "broken.fis"
+    path.write_text(HAND_WRITTEN_MAMDANI.replace("[10 15 20]", "[10 15]"))
+    with pytest.raises(FormatError, match=r"broken\.fis, line \d+: MF2"):
+        load_fis(path)
+
+
+# ---------------------------------------------------------------- refused on save
+def test_default_other_than_the_midpoint_is_refused():
+    system, params = fj.presets.paper_controller()
+    shifted = fj.FuzzySystem(
+        system.inputs, system.outputs, system.rules, defaults=(3.0, None)
+    )
+    with pytest.raises(ValueError, match="output 'V' has default 3"):
+        fisio.dumps(shifted, params)
+    midpoint = fj.FuzzySystem(
+        system.inputs, system.outputs, system.rules, defaults=(10.0, None)
+    )
+    fisio.dumps(midpoint, params)  # the midpoint is what MATLAB returns anyway
+
+
+def test_infinite_parameters_other_than_open_shoulders_are_refused():
+    x = fj.Variable(
+        "x", (0, 1), (fj.Term("a", "trapezoid", (-math.inf, 0.2, 0.4, 0.6)),)
+    )
+    y = fj.Variable("y", (0, 1), (fj.Term("b", "triangle", (0, 0.5, 1)),))
+    system = fj.FuzzySystem((x,), (y,), ["if x is a then y is b"])
+    with pytest.raises(ValueError, match="infinite foot needs an infinite shoulder"):
+        fisio.dumps(system, system.init_params())
+    x2 = fj.Variable("x", (0, 1), (fj.Term("a", "triangle", (-math.inf, 0.2, 0.4)),))
+    system = fj.FuzzySystem((x2,), (y,), ["if x is a then y is b"])
+    with pytest.raises(ValueError, match="infinite parameters"):
+        fisio.dumps(system, system.init_params())
+
+
+def test_crossed_tuned_knots_are_refused_with_the_term_named():
+    system, params = fj.presets.paper_controller()
+    bad = params.inputs["e_d"]["SD"].at[1].set(50.0)
+    params = params._replace(
+        inputs={**params.inputs, "e_d": {**params.inputs["e_d"], "SD": bad}}
+    )
+    with pytest.raises(ValueError, match="input 'e_d', term 'SD'"):
+        fisio.dumps(system, params)
+
+
+def test_rule_weights_are_clipped_as_evaluate_clips_them():
+    system, params = fj.presets.paper_controller()
+    params = params._replace(rule_weights=params.rule_weights.at[0].set(1.5))
+    loaded, _ = fisio.loads(fisio.dumps(system, params))
+    assert loaded.rules[0].weight == 1.0
+
+
+# --------------------------------------------------- new shapes vs MATLAB's formulas
+def matlab_smf(x, a, b):
+    if a >= b:
+        return (x >= (a + b) / 2).astype(float)
+    m = (a + b) / 2
+    return np.select(
+        [x <= a, x <= m, x <= b],
+        [0.0, 2 * ((x - a) / (b - a)) ** 2, 1 - 2 * ((x - b) / (b - a)) ** 2],
+        1.0,
+    )
+
+
+def matlab_zmf(x, a, b):
+    if a >= b:
+        return (x <= (a + b) / 2).astype(float)
+    m = (a + b) / 2
+    return np.select(
+        [x <= a, x <= m, x <= b],
+        [1.0, 1 - 2 * ((x - a) / (b - a)) ** 2, 2 * ((x - b) / (b - a)) ** 2],
+        0.0,
+    )
+
+
+def matlab_sigmf(x, a, c):
+    return 1 / (1 + np.exp(-a * (x - c)))
+
+
+def matlab_gaussmf(x, sigma, c):
+    return np.exp(-((x - c) ** 2) / (2 * sigma**2))
+
+
+def matlab_gauss2mf(x, s1, c1, s2, c2):
+    y1 = np.where(x <= c1, matlab_gaussmf(x, s1, c1), 1.0)
+    y2 = np.where(x >= c2, matlab_gaussmf(x, s2, c2), 1.0)
+    return y1 * y2
+
+
+X = np.linspace(-3, 13, 1601)
+
+
+@pytest.mark.parametrize(
+    "shape, ours, reference",
+    [
+        ("sshape", (2.0, 7.0), lambda x: matlab_smf(x, 2.0, 7.0)),
+        ("sshape", (4.0, 4.0), lambda x: matlab_smf(x, 4.0, 4.0)),
+        ("zshape", (2.0, 7.0), lambda x: matlab_zmf(x, 2.0, 7.0)),
+        ("zshape", (4.0, 4.0), lambda x: matlab_zmf(x, 4.0, 4.0)),
+        (
+            "pishape",
+            (1.0, 4.0, 5.0, 9.0),
+            lambda x: matlab_smf(x, 1.0, 4.0) * matlab_zmf(x, 5.0, 9.0),
+        ),
+        (
+            "gaussian2",
+            (3.0, 1.0, 6.0, 2.0),
+            lambda x: matlab_gauss2mf(x, 1.0, 3.0, 2.0, 6.0),
+        ),
+        (
+            "gaussian2",
+            (6.0, 1.0, 3.0, 2.0),  # c1 > c2: the peak stays below 1, as in MATLAB
+            lambda x: matlab_gauss2mf(x, 1.0, 6.0, 2.0, 3.0),
+        ),
+        (
+            "sigmoid_difference",
+            (5.0, 2.0, 3.0, 8.0),
+            lambda x: matlab_sigmf(x, 5.0, 2.0) - matlab_sigmf(x, 3.0, 8.0),
+        ),
+        (
+            "sigmoid_product",
+            (2.0, 3.0, -5.0, 8.0),
+            lambda x: matlab_sigmf(x, 2.0, 3.0) * matlab_sigmf(x, -5.0, 8.0),
+        ),
+    ],
+)
+def test_new_shapes_match_matlab(shape, ours, reference):
+    got = np.asarray(mf.membership(shape, jnp.asarray(X), jnp.asarray(ours)))
+    np.testing.assert_allclose(got, reference(X), rtol=1e-5, atol=1e-6)
+
+
+NEW_SHAPES = {
+    "gaussian2": [(3.0, 1.0, 6.0, 2.0), (3.0, 0.0, 3.0, 0.0)],
+    "sshape": [(2.0, 7.0), (4.0, 4.0), (-math.inf, 4.0)],
+    "zshape": [(2.0, 7.0), (4.0, 4.0), (4.0, math.inf)],
+    "pishape": [(1.0, 4.0, 5.0, 9.0), (4.0, 4.0, 4.0, 4.0)],
+    "rectangle": [(2.0, 7.0), (4.0, 4.0)],
+    "sigmoid_difference": [(5.0, 2.0, 3.0, 8.0), (0.0, 2.0, 0.0, 2.0)],
+    "sigmoid_product": [(2.0, 3.0, -5.0, 8.0)],
+    "ramp": [(2.0, 7.0), (7.0, 2.0), (4.0, 4.0)],
+    "cosine": [(4.0, 3.0), (4.0, 0.0)],
+    "spike": [(4.0, 3.0), (4.0, 0.0)],
+    "concave": [(2.0, 7.0), (7.0, 2.0), (4.0, 4.0)],
+}
+
+
+@pytest.mark.parametrize("shape", list(NEW_SHAPES))
+def test_new_shapes_have_finite_values_and_gradients(shape):
+    """Values in [0, 1], finite gradients in x and in every parameter, at the knots,
+    for zero-width and half-infinite sets and far off the universe."""
+    params = jnp.asarray(NEW_SHAPES[shape])  # (sets, n_parameters)
+    knots = {p for ps in NEW_SHAPES[shape] for p in ps if math.isfinite(p)}
+    x = jnp.asarray(sorted({*np.linspace(-5, 15, 41), *knots, 1e6, -1e6}))
+
+    def total(x, p):
+        return jnp.sum(mf.membership(shape, x, p))
+
+    @jax.jit
+    def check(x, params):
+        values = jax.vmap(lambda p: mf.membership(shape, x, p))(params)
+        gx, gp = jax.vmap(jax.grad(total, argnums=(0, 1)), in_axes=(None, 0))(x, params)
+        return values, gx, gp
+
+    values, gx, gp = check(x, params)
+    assert bool(jnp.all((values >= 0) & (values <= 1)))
+    assert bool(jnp.all(jnp.isfinite(gx))) and bool(jnp.all(jnp.isfinite(gp)))
