@@ -118,6 +118,8 @@ def random_system(
             for i in chosen
         )
         targets = [o for o in range(n_out) if rng.random() < 0.7] or [0]
+        if not rules:  # every output is concluded on by some rule
+            targets = list(range(n_out))
         consequent = tuple(
             (
                 outputs[o].name,
@@ -126,7 +128,8 @@ def random_system(
             for o in targets
         )
         weight = 1.0 if rng.random() < 0.5 else float(rng.uniform(0.1, 1.0))
-        connective = "or" if rng.random() < 0.3 else "and"
+        # (one clause reads the same with either connective; .fll writes none)
+        connective = "or" if len(chosen) > 1 and rng.random() < 0.3 else "and"
         rules.append(fj.Rule(antecedent, consequent, connective, weight))
     options = dict(
         and_method=str(rng.choice(["min", "product"])),
@@ -145,11 +148,12 @@ def random_system(
         if sugeno_operators:
             options["implication"] = str(rng.choice(["min", "product"]))
             options["aggregation"] = str(rng.choice(["max", "sum", "probor"]))
-    if defaults:
-        options["defaults"] = tuple(
+    if defaults:  # (None, ..., None) is written and read back as None
+        values = tuple(
             None if rng.random() < 0.5 else float(rng.uniform(*v.universe))
             for v in outputs
         )
+        options["defaults"] = None if values == (None,) * n_out else values
     system = fj.FuzzySystem(inputs, outputs, rules, kind=kind, name="random", **options)
     return system, system.init_params()
 

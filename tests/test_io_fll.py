@@ -1,0 +1,423 @@
+"""fuzzylite .fll reading and writing (fuzzyjax.io.fll), cross-checked against
+pyfuzzylite itself."""
+
+from __future__ import annotations
+
+import math
+
+import fuzzylite as fl
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from test_io_fis import FUZZYLITE_ONLY_SHAPES, MATLAB_SHAPES, random_system
+
+import fuzzyjax as fj
+from fuzzyjax import membership as mf
+from fuzzyjax.io import FormatError, load_fll, save_fll
+from fuzzyjax.io import fll as fllio
+from fuzzyjax.io.common import bake
+
+ALL_SHAPES = MATLAB_SHAPES + FUZZYLITE_ONLY_SHAPES
+
+
+def assert_round_trip(system, params, loaded):
+    baked = bake(system, params, "test")
+    assert loaded[0] == baked
+    for a, b in zip(
+        jax.tree_util.tree_leaves(loaded[1]),
+        jax.tree_util.tree_leaves(baked.init_params()),
+        strict=True,
+    ):
+        np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
+
+
+def fuzzylite_outputs(engine, x):
+    """pyfuzzylite's outputs for each row of ``x``."""
+    out = np.empty((len(x), len(engine.output_variables)))
+    for r, row in enumerate(x):
+        for variable, value in zip(engine.input_variables, row, strict=True):
+            variable.value = float(value)
+        engine.process()
+        out[r] = [v.value for v in engine.output_variables]
+    return out
+
+
+def inputs_for(system, rng, n):
+    lo = np.array([v.universe[0] for v in system.inputs])
+    hi = np.array([v.universe[1] for v in system.inputs])
+    return rng.uniform(lo, hi, (n, len(lo)))
+
+
+# ---------------------------------------------------------------------- round trips
+@pytest.mark.parametrize("optimised", [False, True])
+def test_paper_controller_round_trip(tmp_path, optimised):
+    system, params = fj.presets.paper_controller(optimised=optimised)
+    path = tmp_path / "paper.fll"
+    save_fll(system, params, path)
+    loaded = load_fll(path)
+    assert_round_trip(system, params, loaded)
+    if not optimised:
+        assert loaded[0] == system
+
+
+def test_paper_controller_text():
+    system, params = fj.presets.paper_controller()
+    text = fllio.dumps(system, params)
+    assert "term: ZD Trapezoid -inf -inf 0 9.428000450134277" in text
+    assert "term: VPA Trapezoid 50 151 inf inf" in text
+    assert "defuzzifier: Centroid 201" in text
+    # 201 end points over [0, 20] are 201 cell midpoints over [-0.05, 20.05]
+    assert "range: -0.05 20.05" in text and "default: 10" in text
+    assert "rule: if e_d is ZD and e_theta is ZA then V is SS and omega is ZAV" in text
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_random_systems_round_trip(seed):
+    rng = np.random.default_rng(seed)
+    kind = "mamdani" if seed % 3 else "sugeno"
+    system, params = random_system(
+        rng, kind, shapes=ALL_SHAPES, defaults=True, sugeno_operators=False
+    )
+    assert_round_trip(system, params, fllio.loads(fllio.dumps(system, params)))
+
+
+def test_defaults_nan_and_midpoint_load_as_the_midpoint_default():
+    system, params = fj.presets.paper_controller()
+    text = fllio.dumps(system, params)
+    assert fllio.loads(text.replace("default: 10", "default: nan"))[0].defaults is None
+    explicit = fllio.loads(text.replace("default: 10", "default: 2.5"))[0]
+    assert explicit.defaults == (2.5, None)
+
+
+def test_edited_widened_range_is_taken_as_written():
+    system, params = fj.presets.paper_controller()
+    text = fllio.dumps(system, params).replace("range: -0.05 20.05", "range: 0 20")
+    loaded, _ = fllio.loads(text)
+    assert loaded.grid == "midpoints" and loaded.outputs[0].universe == (0, 20)
+
+
+# ------------------------------------------------------------- against pyfuzzylite
+@pytest.fixture
+def float64():
+    with jax.enable_x64(True):
+        yield
+
+
+def test_paper_controller_agrees_with_pyfuzzylite(float64):
+    """The tuned controller saved as .fll, run by pyfuzzylite (250 inputs: pyfuzzylite
+    takes about 15 ms per evaluation of it; the 1,000-input check is below)."""
+    system, params = fj.presets.paper_controller(dtype=jnp.float64)
+    engine = fl.FllImporter().from_string(fllio.dumps(system, params))
+    x = np.random.default_rng(0).uniform([0, -180], [100, 180], (250, 2))
+    theirs = fuzzylite_outputs(engine, x)
+    ours = np.asarray(fj.evaluate(system, params, jnp.asarray(x)))
+    assert ours.dtype == np.float64
+    np.testing.assert_allclose(ours, theirs, rtol=1e-6, atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    "seed, kind, grid, n",
+    [
+        (1, "mamdani", "endpoints", 1000),
+        (2, "mamdani", "midpoints", 200),
+        (3, "sugeno", None, 1000),
+        (4, "sugeno", None, 200),
+    ],
+)
+def test_random_systems_agree_with_pyfuzzylite(
+    float64, monkeypatch, seed, kind, grid, n
+):
+    """fuzzylite leaves out rules activated below ``lib.abs_tolerance`` (1e-5); with
+    the tolerance at 0 both run the same inference. Rows where no rule fires above
+    1e-6 (but some above 0) are left out: there the two differ on purpose (fuzzylite
+    computes a centroid of a vanishing set, fuzzyjax returns the default below a
+    total of 1e-12)."""
+    monkeypatch.setattr(fl.lib, "abs_tolerance", 0.0)
+    rng = np.random.default_rng(seed)
+    system, params = random_system(
+        rng,
+        kind,
+        shapes=ALL_SHAPES,
+        defaults=True,
+        sugeno_operators=False,
+        defuzzifiers=("centroid",),
+    )
+    if grid is not None:
+        system = fj.FuzzySystem(
+            system.inputs,
+            system.outputs,
+            system.rules,
+            kind=kind,
+            and_method=system.and_method,
+            or_method=system.or_method,
+            implication=system.implication,
+            aggregation=system.aggregation,
+            resolution=int(rng.integers(11, 41)),  # pyfuzzylite's time is per sample
+            grid=grid,
+            defaults=system.defaults,
+        )
+        params = system.init_params()
+    params = jax.tree_util.tree_map(lambda a: jnp.asarray(a, jnp.float64), params)
+    engine = fl.FllImporter().from_string(fllio.dumps(system, params))
+    x = inputs_for(system, rng, n)
+    strongest = np.asarray(fj.firing_strengths(system, params, jnp.asarray(x))).max(1)
+    clear = ~((strongest > 0) & (strongest < 1e-6))
+    assert clear.mean() > 0.8
+    theirs = fuzzylite_outputs(engine, x[clear])
+    ours = np.asarray(fj.evaluate(system, params, jnp.asarray(x[clear])))
+    span = max(v.universe[1] - v.universe[0] for v in system.outputs)
+    np.testing.assert_allclose(ours, theirs, rtol=1e-6, atol=1e-9 * span)
+
+
+# ---------------------------------------------------------------- hand-written files
+HAND_WRITTEN = """\
+# The tipping problem in the FuzzyLite Language, written by hand.
+Engine:   tipper
+  description: tips, from service and food
+
+InputVariable:    service
+  enabled: true
+  range: 0.000   10.000     # inline comment
+  lock-range: false
+  term:  poor       Gaussian   0.000 1.500
+  term: good Gaussian 5.000 1.500 1.0
+  term: excellent Gaussian 10.000 1.500
+
+InputVariable: food
+  range: 0 10
+  term: rancid Trapezoid -inf -inf 1 3
+  term: delicious Trapezoid 7 9 inf inf
+
+OutputVariable: tip
+  enabled: true
+  range: 0.000 30.000
+  lock-range: false
+  accumulation: Maximum
+  defuzzifier: Centroid 200
+  default: nan
+  lock-previous: false
+  term: cheap Triangle 0.000 5.000 10.000
+  term: average Triangle 10.000 15.000 20.000
+  term: generous Triangle 20.000 25.000 30.000
+
+RuleBlock: mamdani
+  enabled: true
+  conjunction: Minimum
+  disjunction: Maximum
+  activation: Minimum
+  rule: if service is poor or food is rancid then tip is cheap
+  rule: if service is good then tip is average with 0.75
+  rule: if (service is excellent) or (food is not rancid) then tip is generous
+"""
+
+
+def test_hand_written_file_loads_and_agrees_with_fuzzylite(tmp_path):
+    path = tmp_path / "tipper.fll"
+    path.write_text(HAND_WRITTEN)
+    system, params = load_fll(path)
+    assert system.name == "tipper" and system.kind == "mamdani"
+    assert (system.implication, system.aggregation) == ("min", "max")
+    assert (system.resolution, system.grid) == (200, "midpoints")
+    assert system.inputs[1].terms[0] == fj.Term(
+        "rancid", "trapezoid", (-math.inf, -math.inf, 1, 3)
+    )
+    assert system.rules[1].weight == 0.75
+    assert system.rules[2].antecedent == (
+        ("service", "excellent", False),
+        ("food", "rancid", True),
+    )
+    # fuzzylite 6 reads 'activation: General' with 'implication: Minimum'
+    modern = HAND_WRITTEN.replace(
+        "  activation: Minimum", "  implication: Minimum\n  activation: General"
+    ).replace("accumulation:", "aggregation:")
+    engine = fl.FllImporter().from_string(modern)
+    x = np.array([[1.0, 2.0], [5.0, 5.0], [9.0, 8.5]])
+    np.testing.assert_allclose(
+        np.asarray(fj.evaluate(system, params, x)),
+        fuzzylite_outputs(engine, x),
+        rtol=1e-5,
+    )
+
+
+SUGENO = """\
+Engine: approx
+InputVariable: x
+  enabled: true
+  range: -1 1
+  term: low Bell -1 0.5 2
+  term: high Sigmoid 0 8
+OutputVariable: y
+  enabled: true
+  range: -5 5
+  aggregation: none
+  defuzzifier: WeightedAverage TakagiSugeno
+  default: 0
+  term: flat Constant 1.5
+  term: line Linear 2 -1
+RuleBlock:
+  conjunction: none
+  disjunction: none
+  implication: none
+  activation: General
+  rule: if x is low then y is flat
+  rule: if x is high then y is line
+"""
+
+
+def test_hand_written_sugeno_loads():
+    system, params = fllio.loads(SUGENO)
+    assert system.kind == "sugeno" and system.defuzzifier == "weighted_average"
+    assert system.inputs[0].terms[0] == fj.Term("low", "bell", (0.5, 2, -1))
+    assert system.inputs[0].terms[1] == fj.Term("high", "sigmoid", (8, 0))
+    assert system.outputs[0].terms[1] == fj.Term("line", "linear", (2, -1))
+    x = np.array([[0.25]])
+    low = 1 / (1 + (1.25 / 0.5) ** 4)
+    high = 1 / (1 + math.exp(-8 * 0.25))
+    expected = (low * 1.5 + high * (2 * 0.25 - 1)) / (low + high)
+    y = float(fj.evaluate(system, params, x)[0, 0])
+    assert abs(y - expected) < 1e-5
+
+
+# ------------------------------------------------------------------------ bad input
+def error_of(text) -> FormatError:
+    with pytest.raises(FormatError) as info:
+        fllio.loads(text, "bad.fll")
+    return info.value
+
+
+def line_of(text: str, fragment: str) -> int:
+    for n, line in enumerate(text.splitlines(), start=1):
+        if fragment in line:
+            return n
+    raise AssertionError(fragment)
+
+
+def test_truncated_file_names_the_end_and_what_was_expected():
+    cut = HAND_WRITTEN[: HAND_WRITTEN.index("RuleBlock:")]
+    e = error_of(cut)
+    assert e.line == len(cut.splitlines())
+    assert "RuleBlock" in e.reason and "file ends" in e.reason
+    assert str(e).startswith("bad.fll, line ")
+    e = error_of(HAND_WRITTEN[: HAND_WRITTEN.index("OutputVariable:")])
+    assert "OutputVariable" in e.reason and "file ends" in e.reason
+    e = error_of(HAND_WRITTEN[: HAND_WRITTEN.index("  rule:")])
+    assert "rule" in e.reason and "file ends" in e.reason
+
+
+@pytest.mark.parametrize(
+    "old, new, expected",
+    [
+        ("Gaussian 10.000 1.500", "Wavy 10.000 1.500", "Wavy is not supported"),
+        ("Gaussian 10.000 1.500", "Discrete 0 1 1 0", "Discrete is not supported"),
+        ("Gaussian 10.000 1.500", "Gaussian 10.000", "Gaussian takes 2 parameters"),
+        ("Gaussian 10.000 1.500", "Gaussian 10 1.5 0.5", "height 0.5"),
+        ("tip is average with", "tip is medium with", "no term 'medium'"),
+        ("service is good then", "servce is good then", "no input variable 'servce'"),
+        ("service is good then", "service is very good then", "hedge 'very'"),
+        ("service is good then", "service is any then", "hedge 'any'"),
+        ("then tip is cheap", "then tip is not cheap", "in a consequent"),
+        (
+            "service is poor or food is rancid",
+            "service is poor or food is rancid and service is good",
+            "mixing 'and' and 'or'",
+        ),
+        ("(service is excellent)", "(service is excellent", "unbalanced parentheses"),
+        ("with 0.75", "with 1.5", "weight must be in [0, 1]"),
+        ("Centroid 200", "Centroid many", "resolution 'many'"),
+        ("Centroid 200", "Tsukamoto", "defuzzifier 'Tsukamoto' is not supported"),
+        ("conjunction: Minimum", "conjunction: EinsteinProduct", "EinsteinProduct"),
+        ("accumulation: Maximum", "accumulation: DrasticSum", "DrasticSum"),
+        ("lock-previous: false", "lock-previous: true", "lock-previous"),
+        ("  range: 0 10", "  range: 0 10\n  lock-range: true", "lock-range"),
+        ("  range: 0 10", "  range: 10 0", "finite lo < hi"),
+        ("  range: 0 10", "  range: 0 10\n  enabled: false", "disabled input 'food'"),
+        ("  range: 0 10", "  range: 0 10\n  colour: red", "'colour' is not a key"),
+        ("term: delicious Trapezoid 7", "term: rancid Trapezoid 7", "two terms named"),
+        ("Trapezoid 7 9 inf inf", "Trapezoid 9 7 inf inf", "non-decreasing"),
+        ("term: cheap Triangle", "term: cheap Constant 5 #", "Takagi-Sugeno output"),
+        ("activation: Minimum", "activation: Highest 2", "activation 'Highest 2'"),
+    ],
+)
+def test_bad_input_names_the_line(old, new, expected):
+    assert old in HAND_WRITTEN
+    text = HAND_WRITTEN.replace(old, new, 1)
+    e = error_of(text)
+    assert expected in e.reason
+    last_new_line = new.split("\n")[-1].split("#")[0].strip()
+    assert e.line == line_of(text, last_new_line)
+
+
+def test_chained_engines_and_per_output_defuzzifiers_are_refused():
+    chained = HAND_WRITTEN + (
+        "  rule: if tip is cheap then tip is average\n"  # an output as a premise
+    )
+    assert "chained engine" in error_of(chained).reason
+    second = HAND_WRITTEN.replace(
+        "RuleBlock:",
+        "OutputVariable: extra\n  range: 0 1\n  accumulation: Maximum\n"
+        "  defuzzifier: Centroid 500\n  term: a Triangle 0 0.5 1\nRuleBlock:",
+    )
+    e = error_of(second)
+    assert "one defuzzifier and resolution for all outputs" in e.reason
+    assert e.line == line_of(second, "Centroid 500")
+
+
+def test_nothing_half_loaded_and_file_errors_name_the_path(tmp_path):
+    path = tmp_path / "broken.fll"
+    path.write_text(HAND_WRITTEN.replace("Gaussian 10.000 1.500", "Gaussian 10"))
+    with pytest.raises(FormatError, match=r"broken\.fll, line 11: term 'excellent'"):
+        load_fll(path)
+
+
+def test_names_fuzzylite_cannot_read_are_refused_on_save():
+    system, params = fj.presets.paper_controller()
+    renamed = fj.FuzzySystem(
+        system.inputs, system.outputs, system.rules, name="paper controller"
+    )
+    with pytest.raises(ValueError, match="system name 'paper controller'"):
+        fllio.dumps(renamed, params)
+
+
+# ----------------------------------------------- every term against pyfuzzylite's
+TERMS = [
+    ("Triangle 1 4 8", "triangle"),
+    ("Trapezoid 1 3 5 8", "trapezoid"),
+    ("Trapezoid -inf -inf 3 6", "trapezoid"),
+    ("Gaussian 4 1.5", "gaussian"),
+    ("GaussianProduct 3 1 6 2", "gaussian2"),
+    ("Bell 4 2 3", "bell"),
+    ("Sigmoid 4 -2", "sigmoid"),
+    ("SigmoidDifference 2 5 3 8", "sigmoid_difference"),
+    ("SigmoidProduct 3 2 -5 8", "sigmoid_product"),
+    ("SShape 2 7", "sshape"),
+    ("ZShape 2 7", "zshape"),
+    ("PiShape 1 4 5 9", "pishape"),
+    ("Rectangle 2 7", "rectangle"),
+    ("Ramp 2 7", "ramp"),
+    ("Ramp 7 2", "ramp"),
+    ("Cosine 4 3", "cosine"),
+    ("Spike 4 3", "spike"),
+    ("Concave 2 7", "concave"),
+    ("Concave 7 2", "concave"),
+]
+
+
+@pytest.mark.parametrize("text, shape", TERMS)
+def test_terms_match_pyfuzzylite(text, shape):
+    block = (
+        "Engine: e\nInputVariable: x\n  range: -3 13\n"
+        f"  term: t {text}\nOutputVariable: y\n  range: 0 1\n"
+        "  aggregation: Maximum\n  defuzzifier: Centroid 10\n"
+        "  term: a Triangle 0 0.5 1\nRuleBlock:\n  implication: Minimum\n"
+        "  rule: if x is t then y is a\n"
+    )
+    system, params = fllio.loads(block)
+    assert system.inputs[0].terms[0].shape == shape
+    theirs = fl.FllImporter().from_string(block).input_variables[0].terms[0]
+    x = np.linspace(-3, 13, 641)
+    x = x[~np.isin(x, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0])]  # off the knots
+    ours = np.asarray(mf.membership(shape, jnp.asarray(x), params.inputs["x"]["t"]))
+    np.testing.assert_allclose(
+        ours, [theirs.membership(float(v)) for v in x], rtol=1e-5, atol=1e-6
+    )
