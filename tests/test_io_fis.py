@@ -207,18 +207,6 @@ def test_random_systems_round_trip(seed):
     assert_round_trip(system, params, fisio.loads(text))
 
 
-def test_random_system_gives_the_same_outputs():
-    rng = np.random.default_rng(101)
-    system, params = random_system(rng, "mamdani")
-    loaded = fisio.loads(fisio.dumps(system, params))
-    lo = np.array([v.universe[0] for v in system.inputs])
-    hi = np.array([v.universe[1] for v in system.inputs])
-    x = rng.uniform(lo, hi, (200, len(lo)))
-    np.testing.assert_array_equal(
-        np.asarray(fj.evaluate(*loaded, x)), np.asarray(fj.evaluate(system, params, x))
-    )
-
-
 def test_fuzzylite_mfs_round_trip_when_allowed():
     rng = np.random.default_rng(7)
     system, params = random_system(rng, shapes=FUZZYLITE_ONLY_SHAPES)

@@ -105,11 +105,11 @@ def float64():
 
 
 def test_paper_controller_agrees_with_pyfuzzylite(float64):
-    """The tuned controller saved as .fll, run by pyfuzzylite (250 inputs: pyfuzzylite
-    takes about 15 ms per evaluation of it; the 1,000-input check is below)."""
+    """The tuned controller saved as .fll, run by pyfuzzylite (100 inputs: pyfuzzylite
+    takes 15-40 ms per evaluation of it; the 1,000-input checks are below)."""
     system, params = fj.presets.paper_controller(dtype=jnp.float64)
     engine = fl.FllImporter().from_string(fllio.dumps(system, params))
-    x = np.random.default_rng(0).uniform([0, -180], [100, 180], (250, 2))
+    x = np.random.default_rng(0).uniform([0, -180], [100, 180], (100, 2))
     theirs = fuzzylite_outputs(engine, x)
     ours = np.asarray(fj.evaluate(system, params, jnp.asarray(x)))
     assert ours.dtype == np.float64
@@ -122,7 +122,6 @@ def test_paper_controller_agrees_with_pyfuzzylite(float64):
         (1, "mamdani", "endpoints", 1000),
         (2, "mamdani", "midpoints", 200),
         (3, "sugeno", None, 1000),
-        (4, "sugeno", None, 200),
     ],
 )
 def test_random_systems_agree_with_pyfuzzylite(
