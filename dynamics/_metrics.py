@@ -9,7 +9,7 @@
   (0.02 m): ``t_{j+1}`` for the last step ``j`` at or above it, 0 if there is none,
   ``inf`` if the last step is above it.
 
-All work on any leading batch shape of a (vmapped) ``Trajectory``.
+All are jitted and work on any leading batch shape of a (vmapped) ``Trajectory``.
 """
 
 from __future__ import annotations
@@ -36,6 +36,7 @@ class Metrics(NamedTuple):
     settling_time: jax.Array
 
 
+@jax.jit
 def settling_time(position_error, dt, threshold: float = SETTLING_THRESHOLD):
     """The first time after which ``position_error`` stays below ``threshold``.
 
@@ -55,6 +56,7 @@ def settling_time(position_error, dt, threshold: float = SETTLING_THRESHOLD):
     return jnp.where(above[..., -1], jnp.inf, t).astype(position_error.dtype)
 
 
+@jax.jit
 def metrics(trajectory: Trajectory, threshold: float = SETTLING_THRESHOLD) -> Metrics:
     """Tables IV-V metrics of a trajectory (batched over leading axes).
 

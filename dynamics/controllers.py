@@ -100,10 +100,10 @@ def fuzzy_inputs(distance_scale, pose, reference: Reference):
         ``(..., 2)`` array.
     """
     delta = reference.position - pose[..., :2]
-    distance = safe_norm(delta) * distance_scale
+    distance = safe_norm(delta)
     bearing = safe_atan2(delta[..., 1], delta[..., 0])
-    heading_error = jnp.degrees(wrap_angle(bearing - pose[..., 2]))
-    return jnp.stack([distance, heading_error], axis=-1)
+    heading_error = jnp.where(distance > 0, wrap_angle(bearing - pose[..., 2]), 0.0)
+    return jnp.stack([distance * distance_scale, jnp.degrees(heading_error)], axis=-1)
 
 
 @dataclass(frozen=True)

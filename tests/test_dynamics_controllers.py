@@ -92,50 +92,67 @@ def test_kanayama_law():
         np.testing.assert_allclose(out[i], expected, rtol=1e-4, atol=1e-3)
 
 
+_fuzzy_inputs = jax.jit(ctl.fuzzy_inputs)
+
+
+def _ref(x, y):
+    return dyn.Reference(0.0, jnp.array([x, y]), jnp.zeros(2), 0.0, 0.0, 0.0)
+
+
 def test_fuzzy_inputs_are_in_mm_and_degrees():
-    ref = dyn.Reference(0.0, jnp.array([0.03, 0.04]), jnp.zeros(2), 0.0, 0.0, 0.0)
-    x = ctl.fuzzy_inputs(1000.0, jnp.array([0.0, 0.0, 0.0]), ref)
+    x = _fuzzy_inputs(1000.0, jnp.array([0.0, 0.0, 0.0]), _ref(0.03, 0.04))
     np.testing.assert_allclose(x, [50.0, math.degrees(math.atan2(4, 3))], rtol=1e-6)
     # Wrapped to (-180, 180]: target behind-left of a robot heading -170 deg.
-    x = ctl.fuzzy_inputs(
-        100.0,
-        jnp.array([0.0, 0.0, math.radians(-170)]),
-        ref._replace(position=jnp.array([-1.0, 0.1])),
-    )
+    pose = jnp.array([0.0, 0.0, math.radians(-170)])
+    x = _fuzzy_inputs(100.0, pose, _ref(-1.0, 0.1))
     expected = _wrap(math.atan2(0.1, -1.0) + math.radians(170))
     np.testing.assert_allclose(
         x, [100.0 * math.hypot(1, 0.1), math.degrees(expected)], rtol=1e-5
     )
 
 
+def test_fuzzy_inputs_on_the_target_are_zero_with_finite_gradients():
+    ref = _ref(0.03, 0.04)
+    pose = jnp.array([0.03, 0.04, 1.0])
+    np.testing.assert_allclose(_fuzzy_inputs(1000.0, pose, ref), [0.0, 0.0])
+    jac = jax.jit(jax.jacobian(ctl.fuzzy_inputs, argnums=1))(1000.0, pose, ref)
+    assert np.all(np.isfinite(jac))
+
+
 def test_fuzzy_controller_converts_units():
     controller, params = ctl.paper_fuzzy()
     system, fuzzy = fj.presets.paper_controller()
-    wheels = jax.jit(jax.vmap(controller, in_axes=(None, None, 0, 0)))(
-        params, ROBOT, jnp.asarray(POSES), REFS
+    both = jax.jit(
+        jax.vmap(
+            lambda p, q, r: (
+                controller(p, ROBOT, q, r),
+                controller.body_velocity(p, q, r),
+            ),
+            in_axes=(None, 0, 0),
+        )
     )
+    wheels, _ = both(params, jnp.asarray(POSES), REFS)
     x = ctl.fuzzy_inputs(1000.0, jnp.asarray(POSES), REFS)
     y = np.asarray(fj.evaluate(system, fuzzy, x), dtype=float)
     v, w = y[:, 0] / 100.0, np.radians(y[:, 1])
     np.testing.assert_allclose(
         wheels, np.stack([v + 0.06 * w, v - 0.06 * w], -1) / 0.035, rtol=1e-4, atol=1e-4
     )
+    # Row 0 far ahead, row 1 close ahead, of a robot at the origin heading +x.
+    targets = np.zeros((20, 2))
+    targets[0], targets[1] = (1.0, 0.0), (0.03, 0.0)
+    special = (jnp.zeros((20, 3)), REFS._replace(position=jnp.asarray(targets)))
+    _, (v, omega) = both(params, *special)
     # Far ahead: V is the sampled centroid (201 points on [0, 20] cm/s) of VFS,
     # (15, 20, 25) cut at the universe's end; omega ~ 0.
-    body = jax.jit(controller.body_velocity)
-    ahead = dyn.Reference(0.0, jnp.array([1.0, 0.0]), jnp.zeros(2), 0.0, 0.0, 0.0)
-    v, omega = body(params, jnp.zeros(3), ahead)
     z = np.linspace(0.0, 20.0, 201)
     mu = np.clip((z - 15.0) / 5.0, 0.0, 1.0)
-    assert float(v) == pytest.approx(np.sum(z * mu) / np.sum(mu) / 100.0, abs=1e-5)
-    assert abs(float(omega)) < 0.01
+    assert float(v[0]) == pytest.approx(np.sum(z * mu) / np.sum(mu) / 100.0, abs=1e-5)
+    assert abs(float(omega[0])) < 0.01
     # The cm reading sees a 10x smaller e_d, hence a slower command.
-    near = ahead._replace(position=jnp.array([0.03, 0.0]))
-    v_mm, _ = body(params, jnp.zeros(3), near)
-    v_cm, _ = body(
-        params._replace(distance_scale=jnp.asarray(ctl.CM)), jnp.zeros(3), near
-    )
-    assert float(v_mm) > float(v_cm) + 0.02
+    _, cm = ctl.paper_fuzzy(distance_scale=ctl.CM)
+    _, (v_cm, _) = both(cm, *special)
+    assert float(v[1]) > float(v_cm[1]) + 0.02
 
 
 def test_make_and_bad_names():

@@ -238,15 +238,20 @@ def test_truncated_backpropagation():
             controller, params._replace(gain=gain), path, truncate=truncate
         )
 
-    full = jax.grad(cost)(params.gain, None)
+    @jax.jit
+    def gradients(gain):
+        value, full = jax.value_and_grad(cost)(gain, None)
+        window_value, window = jax.value_and_grad(cost)(gain, 20)
+        return value, full, jax.grad(cost)(gain, 200), window_value, window
+
+    value, full, longer, window_value, window = gradients(params.gain)
     assert np.all(np.isfinite(full)) and np.abs(full).max() > 0
     # A window longer than the run changes nothing.
-    np.testing.assert_allclose(jax.grad(cost)(params.gain, 200), full, rtol=1e-5)
-    value, window = jax.value_and_grad(cost)(params.gain, 20)
+    np.testing.assert_allclose(longer, full, rtol=1e-5)
     assert np.all(np.isfinite(window))
     assert not np.allclose(window, full, rtol=1e-3)
     # The forward value does not change.
-    assert float(value) == pytest.approx(float(cost(params.gain, None)), rel=1e-6)
+    assert float(window_value) == pytest.approx(float(value), rel=1e-6)
 
 
 def test_no_recompile_for_new_parameters():
