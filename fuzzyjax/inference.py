@@ -26,8 +26,8 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import defuzzify as dz
+from . import firing
 from . import operators as op
-from .membership import membership
 from .system import FuzzySystem, Params
 
 # Rows per chunk for large batches: the (chunk, terms, grid) work stays in cache.
@@ -47,14 +47,6 @@ def _check_input(system: FuzzySystem, x):
     return x
 
 
-def _degree_columns(system: FuzzySystem, params: Params, x):
-    """Per input, per term, the degrees as ``(B,)`` columns (fused elementwise work)."""
-    return [
-        [membership(t.shape, x[:, i], params.inputs[v.name][t.name]) for t in v.terms]
-        for i, v in enumerate(system.inputs)
-    ]
-
-
 def fuzzify(system: FuzzySystem, params: Params, x):
     """Degrees of each input in each of its terms.
 
@@ -62,53 +54,13 @@ def fuzzify(system: FuzzySystem, params: Params, x):
         x: crisp inputs, shape ``(B, n_inputs)``.
 
     Returns:
-        A tuple with one array per input, shape ``(B, n_terms)``.
+        A tuple with one array per input, shape ``(B, n_terms)``, in term order.
     """
-    return tuple(jnp.stack(c, axis=-1) for c in _degree_columns(system, params, x))
-
-
-def _strength_columns(system: FuzzySystem, params: Params, x):
-    """Weighted firing strength of every rule, as ``R`` columns of shape ``(B,)``.
-
-    Columns rather than a ``(B, R)`` array: every rule's clauses are static slices, so
-    the whole computation is one fused elementwise pass with no gathers.
-    """
-    tables = system.tables
-    degrees = _degree_columns(system, params, x)
-    missing = [jnp.isnan(x[:, i]) for i in range(len(system.inputs))]
-    weights = jnp.clip(params.rule_weights, 0.0, 1.0)
-    columns = []
-    for r in range(system.n_rules):
-        is_or = bool(tables.is_or[r])
-        strength = None
-        for i, k in enumerate(tables.antecedent[r]):
-            if k < 0:
-                continue  # don't care
-            m = degrees[i][k]
-            if tables.negated[r, i]:
-                m = 1.0 - m
-            m = jnp.where(missing[i], 0.0, m)
-            if strength is None:
-                strength = m
-            elif is_or:
-                strength = (
-                    jnp.maximum(strength, m)
-                    if system.or_method == "max"
-                    else strength + m - strength * m
-                )
-            else:
-                strength = (
-                    jnp.minimum(strength, m)
-                    if system.and_method == "min"
-                    else strength * m
-                )
-        columns.append(strength * weights[r])
-    return columns
-
-
-def _rule_strengths(system: FuzzySystem, params: Params, x):
-    """Weighted firing strength of every rule, shape ``(B, R)``."""
-    return jnp.stack(_strength_columns(system, params, x), axis=-1)
+    result = []
+    for i, v in enumerate(system.inputs):
+        degrees, order = firing.sample_terms(v, params.inputs[v.name], x[:, i])
+        result.append(degrees[:, np.argsort(order)])
+    return tuple(result)
 
 
 def _output_grid(system: FuzzySystem, o: int, dtype):
@@ -116,62 +68,31 @@ def _output_grid(system: FuzzySystem, o: int, dtype):
     return dz.grid(var.universe, system.resolution, system.grid).astype(dtype)
 
 
-def _term_grid(system: FuzzySystem, params: Params, o: int, z):
-    """Every term of output ``o`` sampled on its grid, shape ``(J, G)``."""
-    var = system.outputs[o]
-    return jnp.stack(
-        [membership(t.shape, z, params.outputs[var.name][t.name]) for t in var.terms]
-    )
-
-
-def _preaggregates(system: FuzzySystem) -> bool:
-    return system.aggregation == "max" or (
-        system.aggregation == "sum" and system.implication == "product"
-    )
-
-
-def _aggregated_set(system: FuzzySystem, params: Params, strength, o: int, z):
+def _aggregated_set(system: FuzzySystem, params: Params, activation, o: int, z):
     """The aggregated output set of output ``o`` on its grid, shape ``(B, G)``.
 
     Args:
-        strength: the rules' strength columns (``_strength_columns``).
+        activation: the activations of the output's items (``firing.items``), shape
+            ``(B, n_items)``.
 
     A static loop of elementwise operations on ``(B, G)`` arrays, which XLA fuses into
     one pass over the grid.
     """
-    consequent = system.tables.consequent[:, o]
-    sets = _term_grid(system, params, o, z)  # (J, G)
-    if _preaggregates(system):
-        # One strength per consequent set: the max (or sum) over the rules naming it.
-        pairs = []
-        for j in range(sets.shape[0]):
-            rules = np.flatnonzero(consequent == j)
-            if rules.size:
-                alpha = strength[rules[0]]
-                for r in rules[1:]:
-                    alpha = (
-                        jnp.maximum(alpha, strength[r])
-                        if system.aggregation == "max"
-                        else alpha + strength[r]
-                    )
-                pairs.append((alpha, sets[j]))
-    else:
-        pairs = [
-            (strength[r], sets[consequent[r]]) for r in np.flatnonzero(consequent >= 0)
-        ]
-    if not pairs:
-        return jnp.zeros((strength[0].shape[0], z.shape[0]), z.dtype)
-    # Materialise the strengths and the sampled sets before the grid loop: without
+    plan = firing.items(system, o)
+    if not plan:
+        return jnp.zeros((activation.shape[0], z.shape[0]), z.dtype)
+    var = system.outputs[o]
+    degrees, order = firing.sample_terms(var, params.outputs[var.name], z)  # (G, J)
+    sets = degrees.T[np.array([order.index(k) for k, _ in plan])]  # (n_items, G)
+    # Materialise the activations and the sampled sets before the grid loop: without
     # the barrier XLA fuses the rule evaluation and the membership functions into it
     # and recomputes them at every (input, grid point).
-    alphas, sets_used = zip(*pairs, strict=True)
-    alphas, sets_used = jax.lax.optimization_barrier(
-        (jnp.stack(alphas, axis=-1), jnp.stack(sets_used))
-    )
-    pairs = [(alphas[:, k], sets_used[k]) for k in range(len(pairs))]
+    activation, sets = jax.lax.optimization_barrier((activation, sets))
     agg = None
-    for a, mu in pairs:
-        implied = op.implication(system.implication, a[:, None], mu[None, :])
+    for k in range(len(plan)):
+        implied = op.implication(
+            system.implication, activation[:, k : k + 1], sets[k][None, :]
+        )
         if agg is None:
             agg = implied
         elif system.aggregation == "max":
@@ -183,10 +104,9 @@ def _aggregated_set(system: FuzzySystem, params: Params, strength, o: int, z):
     return agg
 
 
-def _sugeno_output(system: FuzzySystem, params: Params, x, strength, o: int):
+def _sugeno_output(system: FuzzySystem, params: Params, x, activation, o: int):
     var = system.outputs[o]
-    consequent = system.tables.consequent[:, o]
-    used = np.flatnonzero(consequent >= 0)
+    plan = firing.items(system, o)
     x_safe = jnp.where(jnp.isnan(x), 0.0, x)
     values = []
     for t in var.terms:
@@ -196,21 +116,24 @@ def _sugeno_output(system: FuzzySystem, params: Params, x, strength, o: int):
             if t.shape == "constant"
             else x_safe @ p[:-1] + p[-1]
         )
-    values = jnp.stack([values[consequent[r]] for r in used], axis=-1)  # (B, R_o)
-    weights = jnp.stack([strength[r] for r in used], axis=-1)
+    values = jnp.stack(values, axis=-1)  # (B, J)
+    pick = np.zeros((len(var.terms), len(plan)))  # exact one-hot: term -> rule
+    for p, (k, _) in enumerate(plan):
+        pick[k, p] = 1.0
+    values = values @ jnp.asarray(pick, values.dtype)  # (B, R_o)
     default = system.default_values()[o]
-    return dz.SUGENO[system.defuzzifier](weights, values, default)
+    return dz.SUGENO[system.defuzzifier](activation, values, default)
 
 
 def _evaluate_rows(system: FuzzySystem, params: Params, x):
-    strength = _strength_columns(system, params, x)
+    acts = firing.activations(system, params.inputs, params.rule_weights, x)
     outputs = []
     for o in range(len(system.outputs)):
         if system.kind == "sugeno":
-            outputs.append(_sugeno_output(system, params, x, strength, o))
+            outputs.append(_sugeno_output(system, params, x, acts[o], o))
             continue
         z = _output_grid(system, o, x.dtype)
-        agg = _aggregated_set(system, params, strength, o, z)
+        agg = _aggregated_set(system, params, acts[o], o, z)
         default = system.default_values()[o]
         outputs.append(dz.MAMDANI[system.defuzzifier](agg, z, default))
     return jnp.stack(outputs, axis=-1)
@@ -259,7 +182,7 @@ def firing_strengths(system: FuzzySystem, params: Params, x):
     system.check_params(params)
     x = _check_input(system, x)
     rows = x.reshape(-1, x.shape[-1])
-    s = _rule_strengths(system, params, rows)
+    s = firing.rule_strengths(system, params.inputs, params.rule_weights, rows)
     return s.reshape(*x.shape[:-1], system.n_rules)
 
 
@@ -283,12 +206,12 @@ def aggregated_output(system: FuzzySystem, params: Params, x) -> OutputSets:
     system.check_params(params)
     x = _check_input(system, x)
     rows = x.reshape(-1, x.shape[-1])
-    strength = _strength_columns(system, params, rows)
+    acts = firing.activations(system, params.inputs, params.rule_weights, rows)
     grids, sets = [], []
     for o in range(len(system.outputs)):
         z = _output_grid(system, o, rows.dtype)
         grids.append(z)
-        sets.append(_aggregated_set(system, params, strength, o, z))
+        sets.append(_aggregated_set(system, params, acts[o], o, z))
     membership_ = jnp.stack(sets, axis=1)
     return OutputSets(
         jnp.stack(grids), membership_.reshape(*x.shape[:-1], *membership_.shape[1:])

@@ -73,7 +73,7 @@ def _rise(x, a, b):
     sloped = (width > 0) & jnp.isfinite(width)
     safe_width = jnp.where(sloped, width, 1.0)
     safe_a = jnp.where(jnp.isfinite(a), a, 0.0)
-    ramp = jnp.clip((x - safe_a) / safe_width, 0.0, 1.0)
+    ramp = jnp.clip((x - safe_a) * (1.0 / safe_width), 0.0, 1.0)
     step = jnp.where(x >= b, 1.0, 0.0)
     return jnp.where(jnp.isneginf(a), 1.0, jnp.where(sloped, ramp, step))
 
@@ -98,7 +98,7 @@ def gaussian(x, mean, sigma):
     spread = jnp.abs(sigma)
     positive = spread > 0
     safe = jnp.where(positive, spread, 1.0)
-    t = jnp.where(positive, (x - mean) / safe, jnp.where(x == mean, 0.0, 1e3))
+    t = jnp.where(positive, (x - mean) * (1.0 / safe), jnp.where(x == mean, 0.0, 1e3))
     q = 0.5 * jnp.square(jnp.clip(t, -1e3, 1e3))
     return jnp.where(q >= MAX_EXPONENT, 0.0, jnp.exp(-jnp.minimum(q, MAX_EXPONENT)))
 
@@ -108,7 +108,12 @@ def bell(x, a, b, c):
     width = jnp.abs(a)
     positive = width > 0
     safe = jnp.where(positive, width, 1.0)
-    t = jnp.abs(jnp.where(positive, (x - c) / safe, jnp.where(x == c, 0.0, 1e3)))
+    t = jnp.abs(
+        jnp.where(positive, (x - c) * (1.0 / safe), jnp.where(x == c, 0.0, 1e3))
+    )
+    # (x - c) / a overflows to inf for huge inputs; a finite bound keeps log_t finite,
+    # so the exponent's gradient in b is 0 * log_t = 0 rather than 0 * inf = NaN.
+    t = jnp.minimum(t, jnp.finfo(t.dtype).max)
     nonzero = t > 0
     log_t = jnp.log(jnp.where(nonzero, t, 1.0))
     exponent = jnp.clip(2.0 * b * log_t, -MAX_EXPONENT, MAX_EXPONENT)

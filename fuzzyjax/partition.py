@@ -78,15 +78,19 @@ def strong_partition(
     return Variable(name, universe, terms)
 
 
-def ordered_peaks(raw, first=None):
-    """Strictly increasing peaks from an unconstrained vector.
+def ordered_peaks(raw, first=None, min_gap: float = 0.0):
+    """Ordered peaks from an unconstrained vector.
 
     ``peaks[0] = raw[0]`` (or ``first`` when given, for a fixed first peak) and each
-    next peak adds ``softplus(raw[i])``, a positive gap. Smooth, so gradients flow.
+    next peak adds the gap ``min_gap + softplus(raw[i])``. Smooth, so gradients flow.
+    With ``min_gap = 0`` the peaks never decrease; a gap far below the peaks' size can
+    round to zero in float32 (a degenerate but valid set), which ``min_gap > 0``
+    rules out.
 
     Args:
         raw: unconstrained values, shape ``(n,)``, or ``(n - 1,)`` when ``first`` given.
         first: optional fixed position of the first peak.
+        min_gap: smallest distance between neighbouring peaks.
 
     Returns:
         Peaks, shape ``(n,)``.
@@ -96,13 +100,14 @@ def ordered_peaks(raw, first=None):
         start, gaps = raw[:1], raw[1:]
     else:
         start, gaps = jnp.asarray([first], raw.dtype), raw
-    return jnp.concatenate([start, start + jnp.cumsum(jax.nn.softplus(gaps))])
+    steps = min_gap + jax.nn.softplus(gaps)
+    return jnp.concatenate([start, start + jnp.cumsum(steps)])
 
 
-def unordered_from_peaks(peaks, first=None):
-    """Inverse of ``ordered_peaks`` for strictly increasing ``peaks``."""
+def unordered_from_peaks(peaks, first=None, min_gap: float = 0.0):
+    """Inverse of ``ordered_peaks`` for peaks whose gaps exceed ``min_gap``."""
     peaks = jnp.asarray(peaks)
-    gaps = jnp.diff(peaks)
+    gaps = jnp.diff(peaks) - min_gap
     raw_gaps = gaps + jnp.log(-jnp.expm1(-gaps))  # inverse softplus, stable
     if first is None:
         return jnp.concatenate([peaks[:1], raw_gaps])

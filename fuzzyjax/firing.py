@@ -1,0 +1,235 @@
+"""Fuzzification and rule firing (Sections 3.1-3.2): from crisp inputs to the
+strength that clips (or scales) each consequent set.
+
+For every output the rules are grouped into *items* that share one activation: with
+``max`` aggregation (any implication) or ``sum`` aggregation with ``product``
+implication, all the rules naming one consequent set form one item, whose activation
+is the max (or sum) of their strengths; this is exact and replaces rules by sets
+before anything touches the output grid. Otherwise each rule is its own item.
+
+The activations are computed by two formulations of the same function. The forward
+pass takes each rule's clauses as static column slices, one fused elementwise pass
+with no gathers; the gradient is taken through an equivalent matrix form (exact
+one-hot products and masked reductions), whose derivative compiles to a handful of
+kernels instead of hundreds. ``jax.custom_vjp`` joins the two. (Forward-mode
+differentiation, ``jax.jvp`` / ``jax.jacfwd``, is therefore not available through
+these functions; reverse mode is.)
+"""
+
+from __future__ import annotations
+
+from functools import partial
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from .membership import membership
+from .system import FuzzySystem
+
+
+def sample_terms(variable, block: dict, values):
+    """Degrees of ``values`` (shape ``(N,)``) in every term of ``variable``.
+
+    Terms of the same shape are evaluated together, their parameters stacked, so the
+    compiled program has one kernel per shape rather than one per term.
+
+    Returns:
+        ``(degrees, order)``: degrees of shape ``(N, n_terms)`` with the terms grouped
+        by shape, and ``order``, the term index of each column (static).
+    """
+    groups: dict[str, list[int]] = {}
+    for k, t in enumerate(variable.terms):
+        groups.setdefault(t.shape, []).append(k)
+    parts, order = [], []
+    for shape, members in groups.items():
+        stacked = jnp.stack([block[variable.terms[k].name] for k in members], axis=-1)
+        parts.append(membership(shape, values[:, None], stacked))
+        order += members
+    degrees = parts[0] if len(parts) == 1 else jnp.concatenate(parts, axis=-1)
+    return degrees, tuple(order)
+
+
+def preaggregates(system: FuzzySystem) -> bool:
+    """Whether rules sharing a consequent set may be combined before implication."""
+    return system.kind == "mamdani" and (
+        system.aggregation == "max"
+        or (system.aggregation == "sum" and system.implication == "product")
+    )
+
+
+def items(system: FuzzySystem, o: int) -> tuple[tuple[int, tuple[int, ...]], ...]:
+    """Static plan for output ``o``: ``(term index, rule indices)`` per item."""
+    consequent = system.tables.consequent[:, o]
+    if preaggregates(system):
+        return tuple(
+            (k, tuple(int(r) for r in np.flatnonzero(consequent == k)))
+            for k in range(len(system.outputs[o].terms))
+            if (consequent == k).any()
+        )
+    return tuple(
+        (int(consequent[r]), (int(r),)) for r in np.flatnonzero(consequent >= 0)
+    )
+
+
+def _degrees(system: FuzzySystem, inputs: dict, x):
+    """Per input: degrees ``(B, T)`` (NaN inputs have degree 0) and the term order."""
+    result = []
+    for i, var in enumerate(system.inputs):
+        degrees, order = sample_terms(var, inputs[var.name], x[:, i])
+        result.append((jnp.where(jnp.isnan(x[:, i : i + 1]), 0.0, degrees), order))
+    return result
+
+
+def _and(system, a, b):
+    return jnp.minimum(a, b) if system.and_method == "min" else a * b
+
+
+def _or(system, a, b):
+    return jnp.maximum(a, b) if system.or_method == "max" else a + b - a * b
+
+
+def _combine(system, a, b):
+    return jnp.maximum(a, b) if system.aggregation == "max" else a + b
+
+
+# ------------------------------------------------------------- column formulation
+
+
+def _strength_columns(system: FuzzySystem, inputs: dict, weights, x):
+    tables = system.tables
+    degrees = _degrees(system, inputs, x)
+    missing = [jnp.isnan(x[:, i]) for i in range(len(system.inputs))]
+    columns = []
+    for r in range(system.n_rules):
+        strength = None
+        for i, k in enumerate(tables.antecedent[r]):
+            if k < 0:
+                continue  # don't care
+            d, order = degrees[i]
+            m = d[:, order.index(k)]
+            if tables.negated[r, i]:
+                m = jnp.where(missing[i], 0.0, 1.0 - m)
+            if strength is None:
+                strength = m
+            elif tables.is_or[r]:
+                strength = _or(system, strength, m)
+            else:
+                strength = _and(system, strength, m)
+        columns.append(strength * weights[r])
+    return columns
+
+
+def _activations_by_columns(system: FuzzySystem, inputs: dict, weights, x):
+    columns = _strength_columns(system, inputs, jnp.clip(weights, 0.0, 1.0), x)
+    result = []
+    for o in range(len(system.outputs)):
+        acts = []
+        for _, rules in items(system, o):
+            a = columns[rules[0]]
+            for r in rules[1:]:
+                a = _combine(system, a, columns[r])
+            acts.append(a)
+        result.append(jnp.stack(acts, axis=-1) if acts else x[:, :0])
+    return tuple(result)
+
+
+# ------------------------------------------------------------- matrix formulation
+
+
+def _clause_matrix(system: FuzzySystem, i: int, order) -> tuple[np.ndarray, np.ndarray]:
+    """Static ``(select, offset)``: ``degrees @ select + offset`` is the degree of each
+    rule's clause on input ``i``: ``d``, ``1 - d`` (NOT), or the connective's neutral
+    element where the rule does not test the input. Exact: one +-1 entry per column.
+    """
+    tables = system.tables
+    row = {k: p for p, k in enumerate(order)}
+    select = np.zeros((len(order), system.n_rules))
+    offset = np.zeros(system.n_rules)
+    for r in range(system.n_rules):
+        k = tables.antecedent[r, i]
+        if k < 0:
+            offset[r] = 0.0 if tables.is_or[r] else 1.0
+        elif tables.negated[r, i]:
+            select[row[k], r], offset[r] = -1.0, 1.0
+        else:
+            select[row[k], r] = 1.0
+    return select, offset
+
+
+def rule_strengths(system: FuzzySystem, inputs: dict, weights, x):
+    """Weighted firing strength of every rule, shape ``(B, R)`` (matrix form).
+
+    Args:
+        inputs: ``params.inputs``.
+        weights: ``params.rule_weights`` (clipped to [0, 1]).
+        x: crisp inputs, shape ``(B, n_inputs)``.
+    """
+    tables = system.tables
+    dtype = x.dtype
+    strength_and = strength_or = None
+    for i, (degrees, order) in enumerate(_degrees(system, inputs, x)):
+        select, offset = _clause_matrix(system, i, order)
+        m = degrees @ jnp.asarray(select, dtype) + jnp.asarray(offset, dtype)
+        missing = jnp.isnan(x[:, i : i + 1]) & (tables.antecedent[:, i] >= 0)
+        m = jnp.where(missing, 0.0, m)
+        if strength_and is None:
+            strength_and = strength_or = m
+        else:
+            strength_and = _and(system, strength_and, m)
+            strength_or = _or(system, strength_or, m)
+    if tables.is_or.all():
+        strength = strength_or
+    elif not tables.is_or.any():
+        strength = strength_and
+    else:
+        strength = jnp.where(tables.is_or, strength_or, strength_and)
+    return strength * jnp.clip(weights, 0.0, 1.0)
+
+
+def _activations_by_matrix(system: FuzzySystem, inputs: dict, weights, x):
+    strength = rule_strengths(system, inputs, weights, x)
+    result = []
+    for o in range(len(system.outputs)):
+        plan = items(system, o)
+        if not plan:
+            result.append(x[:, :0])
+        elif not preaggregates(system):
+            result.append(strength[:, np.array([rules[0] for _, rules in plan])])
+        else:
+            mask = np.zeros((len(plan), system.n_rules), dtype=bool)
+            for p, (_, rules) in enumerate(plan):
+                mask[p, list(rules)] = True
+            if system.aggregation == "max":
+                result.append(jnp.max(jnp.where(mask, strength[:, None, :], 0.0), -1))
+            else:
+                result.append(strength @ jnp.asarray(mask.T, strength.dtype))
+    return tuple(result)
+
+
+# ------------------------------------------------------------- the joined function
+
+
+@partial(jax.custom_vjp, nondiff_argnums=(0,))
+def activations(system: FuzzySystem, inputs: dict, weights, x):
+    """Per output, the activation of each item (``items``), shape ``(B, n_items)``.
+
+    Args:
+        system: the static system.
+        inputs: ``params.inputs``.
+        weights: ``params.rule_weights``.
+        x: crisp inputs, shape ``(B, n_inputs)``.
+    """
+    return _activations_by_columns(system, inputs, weights, x)
+
+
+def _activations_fwd(system, inputs, weights, x):
+    return _activations_by_columns(system, inputs, weights, x), (inputs, weights, x)
+
+
+def _activations_bwd(system, residuals, cotangent):
+    _, pullback = jax.vjp(partial(_activations_by_matrix, system), *residuals)
+    return pullback(cotangent)
+
+
+activations.defvjp(_activations_fwd, _activations_bwd)
