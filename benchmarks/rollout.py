@@ -68,15 +68,23 @@ def population_cost(controller, base):
 
 
 def bench_single(controller, params, path, repeats):
-    cost, compile_cost = _compile(
-        lambda p: dyn.rollout_cost(controller, p, path), params
-    )
-    full, compile_full = _compile(lambda p: dyn.rollout(controller, p, path), params)
-    run_cost = _run_seconds(cost, (params,), repeats)
-    run_full = _run_seconds(full, (params,), repeats)
+    """One rollout; the first compile in the process is also JAX's own warm-up."""
+
+    def light(p, path):
+        return dyn.rollout_cost(controller, p, path)
+
+    def full_form(p, path):
+        return dyn.rollout(controller, p, path)
+
+    cost, compile_cold = _compile(light, params, path)
+    _, compile_cost = _compile(lambda p, path: light(p, path), params, path)
+    full, compile_full = _compile(full_form, params, path)
+    run_cost = _run_seconds(cost, (params, path), repeats)
+    run_full = _run_seconds(full, (params, path), repeats)
     n = path.num_steps
     return {
         "steps": n,
+        "compile_s_first_in_process": compile_cold,
         "compile_s_cost": compile_cost,
         "compile_s_full": compile_full,
         "run_s_cost": run_cost,
@@ -239,7 +247,8 @@ def main(argv=None):
     single = bench_single(controller, params, paths["circular"], repeats)
     print(
         f"one rollout (3000 steps): compile {single['compile_s_cost']:.2f} s "
-        f"(light), {single['compile_s_full']:.2f} s (full); run "
+        f"(light; {single['compile_s_first_in_process']:.2f} s first in process), "
+        f"{single['compile_s_full']:.2f} s (full); run "
         f"{1e3 * single['run_s_cost']:.1f} ms, {single['steps_per_s_cost']:.3g} steps/s"
     )
     population = []

@@ -158,6 +158,51 @@ def test_batched_rollout_equals_a_loop_of_single_ones():
     assert np.unique(np.round(loop, 6)).size > 64  # the vectors really differ
 
 
+def test_vmap_over_parameters_paths_poses_keys_and_robots_at_once():
+    paths = dyn.paths.stack(dyn.paths.paper_paths(duration=0.5))
+    controller, params = ctl.make("clik")
+    gains = jnp.array([[5.0, 5.0, 5.0], [2.0, 3.0, 4.0]])
+    poses = jnp.array([dyn.INITIAL_POSE, [0.0, -0.02, 0.3]])
+    keys = jax.random.split(jax.random.key(3), 3)
+    robots = jax.tree.map(
+        lambda *a: jnp.stack(a), dyn.Robot(), dyn.Robot(wheel_radius=0.03)
+    )
+    noise = dyn.noise.paper_noise()
+
+    def one(gain, path, pose, key, robot):
+        return dyn.rollout_cost(
+            controller,
+            params._replace(gain=gain),
+            path,
+            pose,
+            robot=robot,
+            noise=noise,
+            key=key,
+        )
+
+    batched = one
+    axes = [
+        (None, None, None, None, 0),
+        (None, None, None, 0, None),
+        (None, None, 0, None, None),
+        (None, 0, None, None, None),
+        (0, None, None, None, None),
+    ]
+    for in_axes in axes:
+        batched = jax.vmap(batched, in_axes)
+    costs = jax.jit(batched)(gains, paths, poses, keys, robots)
+    assert costs.shape == (2, 4, 2, 3, 2)
+    i, j, k, m, n = 1, 2, 0, 2, 1
+    path = jax.tree.map(lambda a: a[j], paths)
+    robot = jax.tree.map(lambda a: a[n], robots)
+    single = one(gains[i], path, poses[k], keys[m], robot)
+    np.testing.assert_allclose(costs[i, j, k, m, n], single, rtol=1e-5)
+    assert np.unique(np.round(np.asarray(costs), 7)).size > 40
+    # Differentiable with respect to the robot too.
+    grad = jax.grad(lambda r: one(gains[0], path, poses[0], keys[0], r))(robot)
+    assert np.isfinite(grad.wheel_radius) and grad.wheel_radius != 0
+
+
 def test_light_form_is_the_rms_of_the_full_form(runs):
     controller, params = ctl.make("clik")
     cost = jax.jit(jax.vmap(lambda p: dyn.rollout_cost(controller, params, p)))(STACKED)
