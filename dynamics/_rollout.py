@@ -182,8 +182,17 @@ def rollout(
         The ``Trajectory``.
 
     Raises:
-        ValueError: a bad path, pose, robot, noise, integrator or truncation (before
-            anything is traced).
+        ValueError: a bad path, pose, robot, noise, integrator or truncation, in
+            Python before anything is traced. Shapes are always checked; values (a
+            NaN pose, a negative wheel limit, ``dt``) where they are concrete, i.e.
+            outside a caller's ``jit`` or ``vmap``.
+
+    Example::
+
+        controller, params = dyn.controllers.paper_fuzzy()
+        paths = dyn.paths.stack(dyn.paths.paper_paths())
+        traj = jax.vmap(lambda p: dyn.rollout(controller, params, p))(paths)
+        dyn.metrics(traj).rms          # one per path
     """
     robot = Robot() if robot is None else robot
     _check(controller, path, pose0, robot, noise, key, integrator, truncate)
@@ -211,6 +220,16 @@ def rollout_cost(
 
     Returns:
         A scalar (m).
+
+    Example (a population of PSO vectors on the four paths, costs ``(P, 4)``)::
+
+        controller, base = dyn.controllers.paper_fuzzy()
+
+        def cost(vector, path):
+            params = dyn.controllers.params_from_vector(vector, base)
+            return dyn.rollout_cost(controller, params, path)
+
+        costs = jax.jit(jax.vmap(jax.vmap(cost, (None, 0)), (0, None)))(vectors, paths)
     """
     robot = Robot() if robot is None else robot
     _check(controller, path, pose0, robot, noise, key, integrator, truncate)
