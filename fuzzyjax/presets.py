@@ -116,7 +116,8 @@ def params_to_vector(params: Params):
 
 def paper_system() -> FuzzySystem:
     """The static structure of the paper's controller (evenly spaced initial peaks)."""
-    distance, heading = (np.asarray(p, float) for p in _peaks(np.array(DEFAULT_VECTOR)))
+    a0, a1, a2, a3, a4, b1, b2, b3, b4 = DEFAULT_VECTOR  # plain numbers: jit-safe
+    distance, heading = (0.0, b1, b2, b3, b4), (a4, a3, a0, a1, a2)
     inputs = (
         strong_partition("e_d", (0.0, 100.0), DISTANCE_TERMS, distance),
         strong_partition("e_theta", (-180.0, 180.0), HEADING_TERMS, heading),

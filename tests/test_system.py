@@ -242,3 +242,19 @@ def test_system_is_hashable_and_printable():
     assert hash(system) == hash(presets.paper_system())
     text = str(system)
     assert "if e_d is ZD and e_theta is ZA then V is SS and omega is ZAV" in text
+
+
+def test_paper_system_can_be_built_inside_jit():
+    import jax
+
+    @jax.jit
+    def published_speed(vector):
+        system = presets.paper_system()
+        params = presets.vector_to_params(vector, system.init_params())
+        return fj.evaluate(system, params, jnp.array([30.0, 0.0]))
+
+    vector = jnp.asarray(presets.PUBLISHED_VECTOR)
+    system, params = presets.paper_controller()
+    np.testing.assert_allclose(
+        published_speed(vector), fj.evaluate(system, params, jnp.array([30.0, 0.0]))
+    )
