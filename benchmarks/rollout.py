@@ -24,12 +24,14 @@ import sys
 import time
 from pathlib import Path
 
-# Run from a checkout: the repository's packages come first.
+# Run from a checkout: the repository's packages come first, then the peers beside.
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import jax  # noqa: E402
 import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
+from peers import skfuzzy_controller  # noqa: E402
 
 import dynamics as dyn  # noqa: E402
 import fuzzyjax as fj  # noqa: E402
@@ -143,40 +145,6 @@ def bench_evaluate(batch, repeats):
 
 
 # --- the peer: scikit-fuzzy's controller in a Python loop -------------------------
-
-
-def skfuzzy_controller():
-    """The paper's controller (published peaks) built with scikit-fuzzy."""
-    import skfuzzy as fuzz
-    from skfuzzy import control
-
-    a0, a1, a2, a3, a4, b1, b2, b3, b4 = fj.presets.PUBLISHED_VECTOR
-    e_d = control.Antecedent(np.linspace(0.0, 100.0, 10001), "e_d")
-    e_theta = control.Antecedent(np.linspace(-180.0, 180.0, 36001), "e_theta")
-    speed = control.Consequent(np.linspace(0.0, 20.0, 201), "V")
-    yaw = control.Consequent(np.linspace(-180.0, 180.0, 201), "omega")
-    u = e_d.universe
-    e_d["ZD"] = fuzz.trimf(u, [0.0, 0.0, b1])
-    e_d["SD"] = fuzz.trimf(u, [0.0, b1, b2])
-    e_d["MD"] = fuzz.trimf(u, [b1, b2, b3])
-    e_d["LD"] = fuzz.trimf(u, [b2, b3, b4])
-    e_d["VLD"] = fuzz.trapmf(u, [b3, b4, 100.0, 100.0])
-    u = e_theta.universe
-    e_theta["VNA"] = fuzz.trapmf(u, [-180.0, -180.0, a4, a3])
-    e_theta["NA"] = fuzz.trimf(u, [a4, a3, a0])
-    e_theta["ZA"] = fuzz.trimf(u, [a3, a0, a1])
-    e_theta["PA"] = fuzz.trimf(u, [a0, a1, a2])
-    e_theta["VPA"] = fuzz.trapmf(u, [a1, a2, 180.0, 180.0])
-    for name, c in zip(("ZS", "SS", "MS", "FS", "VFS"), range(0, 25, 5), strict=True):
-        speed[name] = fuzz.trimf(speed.universe, [c - 5.0, c, c + 5.0])
-    names = ("LNAV", "MNAV", "ZAV", "MPAV", "LPAV")
-    for name, c in zip(names, range(-180, 181, 90), strict=True):
-        yaw[name] = fuzz.trimf(yaw.universe, [c - 90.0, c, c + 90.0])
-    rules = [
-        control.Rule(e_d[d] & e_theta[a], (speed[v], yaw[w]))
-        for d, a, v, w in fj.presets.paper_rule_table()
-    ]
-    return control.ControlSystemSimulation(control.ControlSystem(rules))
 
 
 def skfuzzy_rollout(sim, path, steps, pose0=dyn.INITIAL_POSE):
