@@ -9,9 +9,10 @@ before anything touches the output grid. Otherwise each rule is its own item.
 
 The activations are computed by two formulations of the same function. The forward
 pass takes each rule's clauses as static column slices, one fused elementwise pass
-with no gathers; the gradient is taken through an equivalent matrix form (exact
-one-hot products and masked reductions), whose derivative compiles to a handful of
-kernels instead of hundreds. ``jax.custom_vjp`` joins the two. (Forward-mode
+with no gathers (min and max as selects: degrees are never NaN here); the gradient is
+taken through an equivalent matrix form (exact one-hot products and masked
+reductions), whose derivative compiles to a handful of kernels instead of hundreds.
+``jax.custom_vjp`` joins the two. (Forward-mode
 differentiation, ``jax.jvp`` / ``jax.jacfwd``, is therefore not available through
 these functions; reverse mode is.)
 """
@@ -24,6 +25,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from . import operators as op
 from .membership import membership
 from .system import FuzzySystem
 
@@ -81,16 +83,16 @@ def _degrees(system: FuzzySystem, inputs: dict, x):
     return result
 
 
-def _and(system, a, b):
-    return jnp.minimum(a, b) if system.and_method == "min" else a * b
+def _and(system, a, b, minimum=jnp.minimum):
+    return minimum(a, b) if system.and_method == "min" else a * b
 
 
-def _or(system, a, b):
-    return jnp.maximum(a, b) if system.or_method == "max" else a + b - a * b
+def _or(system, a, b, maximum=jnp.maximum):
+    return maximum(a, b) if system.or_method == "max" else a + b - a * b
 
 
-def _combine(system, a, b):
-    return jnp.maximum(a, b) if system.aggregation == "max" else a + b
+def _combine(system, a, b, maximum=jnp.maximum):
+    return maximum(a, b) if system.aggregation == "max" else a + b
 
 
 # ------------------------------------------------------------- column formulation
@@ -113,9 +115,9 @@ def _strength_columns(system: FuzzySystem, inputs: dict, weights, x):
             if strength is None:
                 strength = m
             elif tables.is_or[r]:
-                strength = _or(system, strength, m)
+                strength = _or(system, strength, m, op.select_max)
             else:
-                strength = _and(system, strength, m)
+                strength = _and(system, strength, m, op.select_min)
         columns.append(strength * weights[r])
     return columns
 
@@ -128,7 +130,7 @@ def _activations_by_columns(system: FuzzySystem, inputs: dict, weights, x):
         for _, rules in items(system, o):
             a = columns[rules[0]]
             for r in rules[1:]:
-                a = _combine(system, a, columns[r])
+                a = _combine(system, a, columns[r], op.select_max)
             acts.append(a)
         result.append(jnp.stack(acts, axis=-1) if acts else x[:, :0])
     return tuple(result)

@@ -88,15 +88,16 @@ def _aggregated_set(system: FuzzySystem, params: Params, activation, o: int, z):
     # the barrier XLA fuses the rule evaluation and the membership functions into it
     # and recomputes them at every (input, grid point).
     activation, sets = jax.lax.optimization_barrier((activation, sets))
+    # (min and max as selects: the operands are never NaN, and the loop runs about
+    # three times faster than with NaN-propagating jnp.minimum / jnp.maximum)
     agg = None
     for k in range(len(plan)):
-        implied = op.implication(
-            system.implication, activation[:, k : k + 1], sets[k][None, :]
-        )
+        a, mu = activation[:, k : k + 1], sets[k][None, :]
+        implied = op.select_min(a, mu) if system.implication == "min" else a * mu
         if agg is None:
             agg = implied
         elif system.aggregation == "max":
-            agg = jnp.maximum(agg, implied)
+            agg = op.select_max(agg, implied)
         elif system.aggregation == "sum":
             agg = agg + implied
         else:

@@ -49,6 +49,17 @@ def aggregation(method: str, sets, axis: int):
     return _probor(sets, axis)
 
 
+def select_min(a, b):
+    """``min`` as a select: equal to ``jnp.minimum`` on operands that are never NaN,
+    without the NaN propagation that costs extra instructions on the CPU."""
+    return jnp.where(a < b, a, b)
+
+
+def select_max(a, b):
+    """``max`` as a select (see ``select_min``)."""
+    return jnp.where(a > b, a, b)
+
+
 def check_method(kind: str, method: str, allowed: tuple[str, ...]) -> None:
     if method not in allowed:
         raise ValueError(f"{kind} {method!r} is not one of {', '.join(allowed)}")
