@@ -1,0 +1,384 @@
+"""Objectives joining the optimisers to the robot: the paper's cost (eq. 3.1c).
+
+The cost of a controller on one path is the RMS position error of a closed-loop
+rollout, ``sqrt(mean_k e_xy(t_k)^2)`` (eq. 3.1c, ``dynamics.rollout_cost``); over a
+set of paths (default: the paper's four) it is the mean of the per-path costs.
+
+The robust variant puts localisation noise (Section 4.2, ``U(-0.01, 0.01)`` m by
+default) inside the cost: every path is run with ``S`` fixed noise seeds (the same
+seeds at every evaluation, so the cost is a deterministic, differentiable function
+of the decision) and the per-path cost is the mean, or a high quantile, over the
+seeds, all vmapped.
+
+The decision of ``paper_objective`` is the paper's nine numbers in the paper's order
+``(a0, a1, a2, a3, a4, b1, b2, b3, b4)`` (Section 3.1): the e_theta peaks of ZA, PA,
+VPA, NA, VNA (deg) and the e_d peaks of SD, MD, LD, VLD (mm; ZD stays at 0).
+
+Bounds (``PAPER_LOWER``, ``PAPER_UPPER``): every e_theta peak in ``[-180, 180]`` deg
+(the heading error's range) and every e_d peak in ``[0, 100]`` mm (the e_d universe;
+the published VLD peak is 54.6 mm).
+
+Order: the partitions are kept ordered by *repair*, not by a re-parametrisation: the
+optimisers search the paper's own numbers in the box, and ``order_vector`` sorts
+each partition's peaks (e_theta: ``a4 <= a3 <= a0 <= a1 <= a2``; e_d:
+``0 <= b1 <= ... <= b4``) after every PSO move and every refinement step. The cost
+also decodes through ``order_vector``, so it is a total function on the box (a
+permuted vector is the same controller); sorting is piecewise a permutation, so
+gradients pass through it. Equal peaks give a degenerate but valid set.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+import dynamics as dyn
+import fuzzyjax as fj
+from dynamics import controllers as ctl
+
+from . import rulebase
+
+PATH_NAMES = dyn.paths.PATH_NAMES
+REDUCTIONS = ("mean", "quantile")
+
+# Section 3.1's nine numbers: e_theta peaks (deg) then e_d peaks (mm).
+PAPER_LOWER = (-180.0,) * 5 + (0.0,) * 4
+PAPER_UPPER = (180.0,) * 5 + (100.0,) * 4
+PUBLISHED_VECTOR = fj.presets.PUBLISHED_VECTOR
+DEFAULT_VECTOR = fj.presets.DEFAULT_VECTOR
+VECTOR_NAMES = fj.presets.VECTOR_NAMES
+
+# Paper order (a0, a1, a2, a3, a4) -> increasing peaks (a4, a3, a0, a1, a2).
+_HEADING_ORDER = np.array([4, 3, 0, 1, 2])
+_HEADING_BACK = np.argsort(_HEADING_ORDER)
+
+
+def order_vector(vector):
+    """Repair the order of the paper's nine numbers (see the module docstring).
+
+    Args:
+        vector: ``(9,)`` in paper order.
+
+    Returns:
+        ``(9,)``: the same values, the e_theta ones sorted so that
+        ``a4 <= a3 <= a0 <= a1 <= a2`` and the e_d ones ``b1 <= b2 <= b3 <= b4``.
+    """
+    vector = jnp.asarray(vector)
+    heading = jnp.sort(vector[_HEADING_ORDER])[_HEADING_BACK]
+    distance = jnp.sort(vector[5:])
+    return jnp.concatenate([heading, distance])
+
+
+def project_vector(vector):
+    """Clip the nine numbers into ``[PAPER_LOWER, PAPER_UPPER]``, then order them."""
+    lo = jnp.asarray(PAPER_LOWER, jnp.asarray(vector).dtype)
+    hi = jnp.asarray(PAPER_UPPER, jnp.asarray(vector).dtype)
+    return order_vector(jnp.clip(vector, lo, hi))
+
+
+@dataclass(frozen=True, eq=False)
+class TrackingObjective:
+    """The tracking cost of a controller parametrised by a decision.
+
+    Hashable by identity, so it is a static argument of jitted code; build it once.
+
+    Attributes:
+        controller: a ``dynamics`` controller (static).
+        params_fn: ``decision -> controller params`` (differentiable).
+        paths: the stacked paths (leading axis: one per name).
+        path_names: their names.
+        noise: the noise inside the cost, or ``None`` for the plain cost.
+        keys: the fixed noise keys, ``(S, ...)`` (unused without noise).
+        reduce: ``"mean"`` or ``"quantile"`` over the noise seeds.
+        quantile: the quantile for ``reduce="quantile"``.
+        truncate: truncated back-propagation every ``truncate`` steps (gradients
+            only; the values are unchanged).
+    """
+
+    controller: object
+    params_fn: Callable
+    paths: dyn.Path
+    path_names: tuple[str, ...]
+    noise: dyn.noise.Noise | None = None
+    keys: jax.Array | None = None
+    reduce: str = "mean"
+    quantile: float = 0.9
+    truncate: int | None = None
+    _jitted: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def num_paths(self) -> int:
+        """Number of paths."""
+        return len(self.path_names)
+
+    @property
+    def num_seeds(self) -> int:
+        """Number of noise seeds inside the cost (0 for the plain cost)."""
+        return 0 if self.noise is None else int(self.keys.shape[0])
+
+    def params(self, decision):
+        """The controller parameters of ``decision``."""
+        return self.params_fn(decision)
+
+    def _one(self, params, path, key):
+        return dyn.rollout_cost(
+            self.controller,
+            params,
+            path,
+            noise=self.noise,
+            key=key,
+            truncate=self.truncate,
+        )
+
+    def path_costs(self, decision):
+        """Per-path cost, ``(num_paths,)`` (m)."""
+        params = self.params_fn(decision)
+        if self.noise is None:
+            return jax.vmap(lambda p: self._one(params, p, None))(self.paths)
+        per_seed = jax.vmap(
+            lambda p: jax.vmap(lambda k: self._one(params, p, k))(self.keys)
+        )(self.paths)  # (num_paths, S)
+        if self.reduce == "mean":
+            return jnp.mean(per_seed, axis=-1)
+        return jnp.quantile(per_seed, self.quantile, axis=-1)
+
+    def __call__(self, decision):
+        """The cost: the mean over paths of ``path_costs`` (a scalar, m)."""
+        return jnp.mean(self.path_costs(decision))
+
+    def batch_cost(self, population):
+        """Costs of a population (leading axis), ``(n,)``."""
+        return jax.vmap(self)(population)
+
+    def batch_path_costs(self, population):
+        """Per-path costs of a population, ``(n, num_paths)``."""
+        return jax.vmap(self.path_costs)(population)
+
+    def jitted(self, name: str):
+        """A jitted method (``"cost"``, ``"path_costs"``, ``"batch_cost"``,
+        ``"batch_path_costs"``, ``"value_and_grad"``), compiled once per objective."""
+        if name not in self._jitted:
+            fns = {
+                "cost": self.__call__,
+                "path_costs": self.path_costs,
+                "batch_cost": self.batch_cost,
+                "batch_path_costs": self.batch_path_costs,
+                "value_and_grad": jax.value_and_grad(self.__call__),
+            }
+            self._jitted[name] = jax.jit(fns[name])
+        return self._jitted[name]
+
+
+def _path_list(paths, duration, dtype):
+    if isinstance(paths, str):
+        paths = (paths,)
+    names = tuple(paths)
+    if not names:
+        raise ValueError("at least one path is needed")
+    for name in names:
+        if name not in PATH_NAMES:
+            raise ValueError(
+                f"unknown path {name!r}; choose from {', '.join(PATH_NAMES)}"
+            )
+    if len(set(names)) != len(names):
+        raise ValueError(f"a path is named twice in {', '.join(names)}")
+    built = {n: dyn.paths.path(n, duration=duration, dtype=dtype) for n in names}
+    return names, dyn.paths.stack(built)
+
+
+def noise_keys(seed: int, num_seeds: int):
+    """The fixed noise keys of a robust cost: ``num_seeds`` keys from ``seed``."""
+    return jax.random.split(jax.random.key(seed), num_seeds)
+
+
+def tracking_objective(
+    controller,
+    params_fn: Callable,
+    paths: Sequence[str] = PATH_NAMES,
+    *,
+    duration: float = dyn.paths.DURATION,
+    noise_seeds: int = 0,
+    noise: dyn.noise.Noise | None = None,
+    seed: int = 0,
+    reduce: str = "mean",
+    quantile: float = 0.9,
+    truncate: int | None = None,
+    dtype=None,
+) -> TrackingObjective:
+    """The eq. (3.1c) cost of any controller over named paths, plain or robust.
+
+    Args:
+        controller: a ``dynamics`` controller.
+        params_fn: ``decision -> controller params``.
+        paths: names from ``PATH_NAMES``.
+        duration: the length of every path (s); the paper's is 30.
+        noise_seeds: ``0`` for the plain cost; ``S > 0`` for the robust cost over
+            ``S`` fixed noise seeds.
+        noise: the noise of the robust cost; default the paper's ``U(-0.01, 0.01)``.
+        seed: the seed of the noise keys.
+        reduce: ``"mean"`` or ``"quantile"`` over the seeds.
+        quantile: the quantile for ``reduce="quantile"``, in ``(0, 1]``.
+        truncate: truncated back-propagation every ``truncate`` steps.
+        dtype: the paths' dtype.
+
+    Raises:
+        ValueError: an unknown or repeated path, a bad seed count or reduction.
+    """
+    names, stacked = _path_list(paths, duration, dtype)
+    if isinstance(noise_seeds, bool) or not isinstance(noise_seeds, int):
+        raise ValueError(f"noise_seeds must be an integer, got {noise_seeds!r}")
+    if noise_seeds < 0:
+        raise ValueError(f"noise_seeds must be 0 or more, got {noise_seeds}")
+    if reduce not in REDUCTIONS:
+        raise ValueError(
+            f"unknown reduction {reduce!r}; choose one of {', '.join(REDUCTIONS)}"
+        )
+    if not 0.0 < quantile <= 1.0:
+        raise ValueError(f"quantile must be in (0, 1], got {quantile}")
+    if noise_seeds == 0:
+        noise, keys = None, None
+    else:
+        noise = dyn.noise.paper_noise() if noise is None else noise
+        keys = noise_keys(seed, noise_seeds)
+    return TrackingObjective(
+        controller,
+        params_fn,
+        stacked,
+        names,
+        noise,
+        keys,
+        reduce,
+        float(quantile),
+        truncate,
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class VectorDecoder:
+    """``vector (9,) -> FuzzyParams``: order repair, then the paper's mapping."""
+
+    base: ctl.FuzzyParams
+
+    def __call__(self, vector):
+        vector = jnp.asarray(vector, self.base.distance_scale.dtype)
+        return ctl.params_from_vector(order_vector(vector), self.base)
+
+
+def paper_objective(
+    paths: Sequence[str] = PATH_NAMES,
+    *,
+    distance_scale: float = ctl.MM,
+    dtype=None,
+    **kwargs,
+) -> TrackingObjective:
+    """The paper's PSO objective over the nine peaks (Section 3.1, eq. 3.1c).
+
+    Args:
+        paths: names from ``PATH_NAMES`` (default: all four).
+        distance_scale: metres -> e_d unit (``ctl.MM``, the pinned reading).
+        dtype: parameter and path dtype.
+        **kwargs: as for ``tracking_objective`` (``duration``, ``noise_seeds``,
+            ``seed``, ``reduce``, ``quantile``, ``truncate``).
+
+    Returns:
+        A ``TrackingObjective`` whose decision is the nine-vector in paper order.
+    """
+    controller, base = ctl.paper_fuzzy(distance_scale=distance_scale, dtype=dtype)
+    return tracking_objective(
+        controller, VectorDecoder(base), paths, dtype=dtype, **kwargs
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class RuleDecoder:
+    """``chromosome -> FuzzyParams`` of the candidate system (Section 3.2)."""
+
+    candidates: rulebase.RuleCandidates
+    base: ctl.FuzzyParams
+
+    def __call__(self, chromosome):
+        fuzzy = self.candidates.candidate_params(chromosome, self.base.fuzzy)
+        return self.base._replace(fuzzy=fuzzy)
+
+
+@dataclass(frozen=True, eq=False)
+class PenalisedRules:
+    """GA fitness: tracking cost plus ``penalty`` per active rule (Section 3.2).
+
+    Attributes:
+        objective: the tracking objective over chromosomes.
+        candidates: the candidate rules.
+        penalty: cost added per active rule (m).
+    """
+
+    objective: TrackingObjective
+    candidates: rulebase.RuleCandidates
+    penalty: float
+
+    def __call__(self, chromosome):
+        return self.objective(chromosome) + self.penalty * self.candidates.num_active(
+            chromosome
+        )
+
+    def batch_cost(self, population):
+        """Fitness of a population of chromosomes, ``(n,)``."""
+        return jax.vmap(self)(population)
+
+
+def rule_objective(
+    params: ctl.FuzzyParams,
+    paths: Sequence[str] = PATH_NAMES,
+    *,
+    system: fj.FuzzySystem | None = None,
+    penalty: float = 1e-3,
+    dtype=None,
+    **kwargs,
+):
+    """The GA's objective: a rule base chosen by a chromosome, variables fixed.
+
+    Args:
+        params: the fuzzy controller's parameters (e.g. the tuned peaks) for
+            ``system``'s variables.
+        paths: names from ``PATH_NAMES``.
+        system: the fuzzy system whose variables are used; default the paper's.
+        penalty: cost per active rule (m), ``>= 0``.
+        dtype: the paths' dtype.
+        **kwargs: as for ``tracking_objective``.
+
+    Returns:
+        ``(fitness, candidates)``: a ``PenalisedRules`` and the ``RuleCandidates``
+        (``candidates.chromosome_of(system)`` is the chromosome of the given rules).
+    """
+    if not penalty >= 0:
+        raise ValueError(f"the rule penalty must be 0 or more, got {penalty}")
+    system = fj.presets.paper_system() if system is None else system
+    cands = rulebase.candidates(system)
+    controller = ctl.FuzzyController(cands.system)
+    objective = tracking_objective(
+        controller, RuleDecoder(cands, params), paths, dtype=dtype, **kwargs
+    )
+    return PenalisedRules(objective, cands, float(penalty)), cands
+
+
+def paper_bounds(dtype=None):
+    """``(lower, upper)`` of the nine numbers as arrays."""
+    return jnp.asarray(PAPER_LOWER, dtype), jnp.asarray(PAPER_UPPER, dtype)
+
+
+def with_truncation(objective: TrackingObjective, truncate: int | None):
+    """The same objective with truncated back-propagation every ``truncate`` steps."""
+    return TrackingObjective(
+        objective.controller,
+        objective.params_fn,
+        objective.paths,
+        objective.path_names,
+        objective.noise,
+        objective.keys,
+        objective.reduce,
+        objective.quantile,
+        truncate,
+    )

@@ -1,0 +1,163 @@
+"""Gradient refinement with optax, from the PSO best (after Section 3.1).
+
+The PSO of the paper stops at the best of a finite swarm; the controller is
+differentiable, so a few gradient steps polish that point. ``refine`` minimises any
+differentiable scalar cost over a pytree (or flat vector) with an optax optimiser:
+
+- Adam by default (``optimizer="adam"``), or optax's L-BFGS with its zoom line search
+  (``optimizer="lbfgs"``), or any ``optax.GradientTransformation``.
+- Non-finite gradients are zeroed (``optax.zero_nans``) and the gradient is clipped
+  to a global norm of ``clip_norm`` before the optimiser sees it, so a spike of a
+  chattering loop cannot throw the point away. For the tracking cost, truncated
+  back-propagation (``dynamics.rollout_cost(..., truncate=k)``, set on the objective)
+  keeps the gradients of long rollouts bounded in the first place.
+- ``project`` maps every new point back to the feasible set (for the paper's peaks:
+  clip to the bounds and repair the order).
+- Keep-best: every point evaluated (the start, each iterate, the last point) is
+  compared with the best so far, NaN and infinite costs never win, and the best is
+  returned, so refinement never returns something worse than it was given.
+
+The whole run is one ``lax.scan``; jit ``refine`` with ``cost_fn``, ``steps`` and
+``optimizer`` static, or call it inside jitted code.
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+import jax
+import jax.numpy as jnp
+import optax
+
+OPTIMIZERS = ("adam", "lbfgs")
+
+
+class RefineResult(NamedTuple):
+    """The outcome of ``refine``.
+
+    Attributes:
+        params: the best point evaluated (the start if nothing was better).
+        cost: its cost.
+        start_cost: the cost of the start.
+        history: the cost of each point evaluated, ``(steps + 1,)`` (``+inf`` where
+            it was not finite).
+        best_step: the index in ``history`` of the best point.
+    """
+
+    params: Any
+    cost: jax.Array
+    start_cost: jax.Array
+    history: jax.Array
+    best_step: jax.Array
+
+
+def make_optimizer(
+    optimizer: str | optax.GradientTransformation = "adam",
+    learning_rate: float = 0.5,
+    clip_norm: float | None = 1e-2,
+):
+    """The optax chain used by ``refine``: zero NaNs, clip, then the optimiser.
+
+    Args:
+        optimizer: ``"adam"``, ``"lbfgs"`` or an ``optax.GradientTransformation``.
+        learning_rate: Adam's step size (in the decision's units); for L-BFGS the
+            line search picks the step and this is ignored.
+        clip_norm: the global gradient norm clip, or ``None`` for none.
+
+    Returns:
+        ``(transformation, needs_value_fn)``: L-BFGS needs the cost function at
+        every update (for its line search).
+
+    Raises:
+        ValueError: an unknown optimiser name or a bad rate or clip.
+    """
+    if isinstance(optimizer, str):
+        if optimizer not in OPTIMIZERS:
+            raise ValueError(
+                f"unknown optimizer {optimizer!r}; choose one of "
+                f"{', '.join(OPTIMIZERS)}"
+            )
+        if optimizer == "adam" and not learning_rate > 0:
+            raise ValueError(f"learning_rate must be positive, got {learning_rate}")
+    if clip_norm is not None and not clip_norm > 0:
+        raise ValueError(f"clip_norm must be positive or None, got {clip_norm}")
+    parts = [optax.zero_nans()]
+    if clip_norm is not None:
+        parts.append(optax.clip_by_global_norm(clip_norm))
+    if optimizer == "adam":
+        parts.append(optax.adam(learning_rate))
+    elif optimizer == "lbfgs":
+        parts.append(optax.lbfgs())
+    else:
+        parts.append(optimizer)
+    return optax.chain(*parts), optimizer == "lbfgs"
+
+
+def _finite(x):
+    return jnp.where(jnp.isfinite(x), x, jnp.inf)
+
+
+def refine(
+    cost_fn,
+    params,
+    *,
+    steps: int = 100,
+    optimizer: str | optax.GradientTransformation = "adam",
+    learning_rate: float = 0.5,
+    clip_norm: float | None = 1e-2,
+    project=None,
+) -> RefineResult:
+    """Minimise ``cost_fn`` from ``params`` by gradient steps, keeping the best.
+
+    Args:
+        cost_fn: differentiable ``params -> scalar`` cost (static under jit).
+        params: the start (a pytree or an array).
+        steps: number of optimiser updates (static); ``0`` returns the start.
+        optimizer: ``"adam"`` (default), ``"lbfgs"`` or a transformation.
+        learning_rate: Adam's step size.
+        clip_norm: global norm to clip gradients to (``None``: no clipping).
+        project: optional ``params -> params`` map onto the feasible set, applied
+            after every update.
+
+    Returns:
+        A ``RefineResult``; ``result.cost <= cost_fn(params)`` whenever the start's
+        cost is finite.
+    """
+    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 0:
+        raise ValueError(f"steps must be a non-negative integer, got {steps!r}")
+    tx, needs_value_fn = make_optimizer(optimizer, learning_rate, clip_norm)
+    project = (lambda p: p) if project is None else project
+    value_and_grad = jax.value_and_grad(cost_fn)
+
+    def body(carry, _):
+        p, opt_state, best_p, best_cost, index, best_index = carry
+        value, grad = value_and_grad(p)
+        value = _finite(value)
+        better = value < best_cost
+        best_p = jax.tree.map(lambda a, b: jnp.where(better, a, b), p, best_p)
+        best_cost = jnp.where(better, value, best_cost)
+        best_index = jnp.where(better, index, best_index)
+        if needs_value_fn:
+            updates, opt_state = tx.update(
+                grad, opt_state, p, value=value, grad=grad, value_fn=cost_fn
+            )
+        else:
+            updates, opt_state = tx.update(grad, opt_state, p)
+        p = project(optax.apply_updates(p, updates))
+        carry = (p, opt_state, best_p, best_cost, index + 1, best_index)
+        return carry, value
+
+    dtype = jnp.result_type(*jax.tree.leaves(params))
+    inf = jnp.asarray(jnp.inf, dtype)
+    zero = jnp.zeros((), jnp.int32)
+    carry = (params, tx.init(params), params, inf, zero, zero)
+    (p, _, best_p, best_cost, index, best_index), history = jax.lax.scan(
+        body, carry, None, length=steps
+    )
+    last = _finite(cost_fn(p))
+    better = last < best_cost
+    best_p = jax.tree.map(lambda a, b: jnp.where(better, a, b), p, best_p)
+    best_index = jnp.where(better, index, best_index)
+    best_cost = jnp.where(better, last, best_cost)
+    history = jnp.concatenate([history.astype(dtype), last[None].astype(dtype)])
+    return RefineResult(best_p, best_cost, history[0], history, best_index)

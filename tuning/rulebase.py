@@ -1,0 +1,257 @@
+"""Rule-base reduction as the paper does it with its GA (Section 3.2).
+
+The candidate rules are every combination of one term per input (``r = h_1 x h_2 x
+...``, 25 for the paper's controller). A chromosome gives every candidate rule a
+weight ``w_m^i`` in ``{0, 1}`` for each term ``m`` of each output: which consequents
+the rule keeps. Per rule and output:
+
+- no weight set: the rule gives that output nothing;
+- one: that consequent is kept;
+- two or more: they are merged into one, the paper's rule: the mean ``V_N`` of the
+  kept consequents' centres is taken and the output term with the highest membership
+  at ``V_N`` is chosen, which for the evenly spaced triangles of the paper is the
+  term whose centre is nearest ``V_N`` (``merge_index``; ties go to the first
+  term). The paper writes ``V_N = 1/2 sum Z_Ci``, the mean for two consequents; the
+  mean is used for any number.
+
+A rule with no consequent on any output is removed; the others are *active*.
+
+To evaluate a whole population of chromosomes in one vmapped call, the candidate
+system (``RuleCandidates.system``) has one single-output rule per candidate rule,
+output and term, and a chromosome becomes 0/1 rule weights (the merged consequent
+of each rule and output gets weight 1). With max aggregation (the paper's) this
+system gives exactly the same outputs as the reduced rule base
+(``reduced_system``), which is an ordinary, smaller ``fuzzyjax.FuzzySystem``.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, replace
+
+import jax.numpy as jnp
+import numpy as np
+
+import fuzzyjax as fj
+from fuzzyjax.membership import membership
+
+
+def term_centres(variable, block: dict, samples: int = 1001):
+    """The centroid of every term of an output variable on its universe.
+
+    Args:
+        variable: a ``fuzzyjax.Variable``.
+        block: its parameters ``{term: vector}`` (traced or not).
+        samples: grid points on the universe.
+
+    Returns:
+        ``(n_terms,)`` centres (the peak of a symmetric triangle).
+    """
+    z = jnp.linspace(*variable.universe, samples)
+    out = []
+    for t in variable.terms:
+        mu = membership(t.shape, z, block[t.name])
+        out.append(jnp.sum(mu * z) / jnp.maximum(jnp.sum(mu), 1e-30))
+    return jnp.stack(out)
+
+
+def merge_index(kept, centres):
+    """The consequent a rule keeps on one output (the paper's merge rule).
+
+    Args:
+        kept: ``(..., T)`` booleans, the consequents the rule keeps.
+        centres: ``(T,)`` the terms' centres.
+
+    Returns:
+        ``(...)`` int32: ``-1`` when nothing is kept, the term itself when one is,
+        otherwise the term whose centre is nearest the mean of the kept centres
+        (the first such term on a tie).
+    """
+    kept = jnp.asarray(kept, bool)
+    centres = jnp.asarray(centres)
+    count = jnp.sum(kept, axis=-1)
+    mean = jnp.sum(jnp.where(kept, centres, 0.0), axis=-1) / jnp.maximum(count, 1)
+    nearest = jnp.argmin(jnp.abs(centres - mean[..., None]), axis=-1)
+    return jnp.where(count > 0, nearest, -1).astype(jnp.int32)
+
+
+@dataclass(frozen=True)
+class RuleCandidates:
+    """The candidate rules of a system's inputs and outputs (static).
+
+    Attributes:
+        base: the system whose variables and operators are used.
+        antecedents: per candidate rule, one term name per input.
+        system: the candidate system: for each candidate rule, output and term, a
+            single-output rule, in that order (weights from ``rule_weights``).
+    """
+
+    base: fj.FuzzySystem
+    antecedents: tuple[tuple[str, ...], ...]
+    system: fj.FuzzySystem
+
+    @property
+    def num_rules(self) -> int:
+        """Number of candidate rules ``r``."""
+        return len(self.antecedents)
+
+    @property
+    def term_counts(self) -> tuple[int, ...]:
+        """Terms per output."""
+        return tuple(len(v.terms) for v in self.base.outputs)
+
+    @property
+    def num_genes(self) -> int:
+        """Chromosome length: ``r`` times the total number of output terms."""
+        return self.num_rules * sum(self.term_counts)
+
+    def split(self, chromosome):
+        """Per output, the ``(..., r, T_o)`` block of a ``(..., L)`` chromosome."""
+        c = jnp.asarray(chromosome)
+        rows = c.reshape(*c.shape[:-1], self.num_rules, sum(self.term_counts))
+        edges = np.cumsum((0, *self.term_counts))
+        return [rows[..., a:b] for a, b in itertools.pairwise(edges)]
+
+    def centres(self, params: fj.Params):
+        """Per output, the centres of its terms under ``params``."""
+        return [term_centres(v, params.outputs[v.name]) for v in self.base.outputs]
+
+    def table(self, chromosome, params: fj.Params):
+        """The merged consequent of every rule and output, ``(..., r, n_outputs)``
+        int32 (``-1``: none)."""
+        return jnp.stack(
+            [
+                merge_index(block, c)
+                for block, c in zip(
+                    self.split(chromosome), self.centres(params), strict=True
+                )
+            ],
+            axis=-1,
+        )
+
+    def rule_weights(self, chromosome, params: fj.Params):
+        """The candidate system's 0/1 rule weights for a chromosome, ``(..., L)``."""
+        table = self.table(chromosome, params)
+        parts = [
+            table[..., o, None] == jnp.arange(t) for o, t in enumerate(self.term_counts)
+        ]
+        weights = jnp.concatenate(parts, axis=-1)  # (..., r, sum T)
+        dtype = params.rule_weights.dtype
+        return weights.reshape(*weights.shape[:-2], -1).astype(dtype)
+
+    def candidate_params(self, chromosome, params: fj.Params) -> fj.Params:
+        """Parameters of ``system`` for a chromosome (variables from ``params``)."""
+        return fj.Params(
+            params.inputs, params.outputs, self.rule_weights(chromosome, params)
+        )
+
+    def active(self, chromosome):
+        """Whether each candidate rule keeps any consequent, ``(..., r)``."""
+        return jnp.any(
+            jnp.concatenate(self.split(chromosome), axis=-1).astype(bool), axis=-1
+        )
+
+    def num_active(self, chromosome):
+        """Number of rules that are not removed, ``(...)``."""
+        return jnp.sum(self.active(chromosome), axis=-1)
+
+    def chromosome_of(self, system: fj.FuzzySystem):
+        """The chromosome of an existing rule base of the same variables.
+
+        Every rule must test every input once, without negation, with AND.
+
+        Raises:
+            ValueError: naming a rule that is not a candidate rule.
+        """
+        index = {a: i for i, a in enumerate(self.antecedents)}
+        offsets = np.cumsum((0, *self.term_counts))
+        outputs = {v.name: o for o, v in enumerate(self.base.outputs)}
+        genes = np.zeros((self.num_rules, offsets[-1]), bool)
+        inputs = self.base.input_names
+        for k, rule in enumerate(system.rules):
+            terms = {v: t for v, t, neg in rule.antecedent if not neg}
+            key = tuple(terms.get(v) for v in inputs)
+            if (
+                rule.connective != "and"
+                or len(rule.antecedent) != len(inputs)
+                or key not in index
+            ):
+                raise ValueError(
+                    f"rule {k + 1} ({rule}) is not a candidate rule: it must test "
+                    f"every input ({', '.join(inputs)}) with 'and' and no 'not'"
+                )
+            for var, term in rule.consequent:
+                o = outputs[var]
+                t = self.base.outputs[o].term_index(term)
+                genes[index[key], offsets[o] + t] = True
+        return jnp.asarray(genes.reshape(-1))
+
+    def reduced_system(self, chromosome, params: fj.Params, name=None):
+        """The reduced rule base as a ``fuzzyjax.FuzzySystem`` and its parameters.
+
+        Args:
+            chromosome: ``(L,)`` bits (concrete).
+            params: the variables' parameters (a ``base``-shaped ``Params``).
+            name: the new system's name (default: the base's with ``_reduced``).
+
+        Returns:
+            ``(system, params)``: one rule per active candidate rule, its
+            consequents merged; ``params`` has ``params``' variables and weight 1
+            for every rule.
+
+        Raises:
+            ValueError: when no rule is active (a system needs one rule).
+        """
+        table = np.asarray(self.table(jnp.asarray(chromosome), params))
+        rules = []
+        for a, row in zip(self.antecedents, table, strict=True):
+            consequent = tuple(
+                (v.name, v.terms[int(k)].name)
+                for v, k in zip(self.base.outputs, row, strict=True)
+                if k >= 0
+            )
+            if consequent:
+                antecedent = tuple(
+                    (v.name, t, False) for v, t in zip(self.base.inputs, a, strict=True)
+                )
+                rules.append(fj.Rule(antecedent, consequent))
+        if not rules:
+            raise ValueError("the chromosome removes every rule")
+        system = replace(
+            self.base,
+            rules=tuple(rules),
+            name=name or f"{self.base.name}_reduced",
+        )
+        weights = jnp.ones((len(rules),), params.rule_weights.dtype)
+        return system, fj.Params(params.inputs, params.outputs, weights)
+
+
+def candidates(system: fj.FuzzySystem) -> RuleCandidates:
+    """The candidate rules of ``system``'s variables (all input term combinations).
+
+    Raises:
+        ValueError: for a system that is not Mamdani with ``max`` aggregation
+            (where 0/1 weights of single-output rules would not reproduce the
+            reduced rule base exactly).
+    """
+    if system.kind != "mamdani" or system.aggregation != "max":
+        raise ValueError(
+            "rule-base reduction needs a Mamdani system with max aggregation, got "
+            f"{system.kind} with {system.aggregation}"
+        )
+    antecedents = tuple(itertools.product(*(v.term_names for v in system.inputs)))
+    rules = []
+    for a in antecedents:
+        antecedent = tuple(
+            (v.name, t, False) for v, t in zip(system.inputs, a, strict=True)
+        )
+        for v in system.outputs:
+            for t in v.term_names:
+                rules.append(fj.Rule(antecedent, ((v.name, t),)))
+    candidate = replace(system, rules=tuple(rules), name=f"{system.name}_candidates")
+    return RuleCandidates(system, antecedents, candidate)
+
+
+def format_rules(system: fj.FuzzySystem) -> str:
+    """The rules of ``system``, one numbered line each."""
+    return "\n".join(f"{i + 1:>3}. {r}" for i, r in enumerate(system.rules))
