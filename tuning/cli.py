@@ -295,9 +295,9 @@ def _trajectories(objective):
     import dynamics as dyn
 
     def run(params):
-        return jax.vmap(
-            lambda p: dyn.rollout(objective.controller, params, p).pose
-        )(objective.paths)
+        return jax.vmap(lambda p: dyn.rollout(objective.controller, params, p).pose)(
+            objective.paths
+        )
 
     return jax.jit(run)
 

@@ -8,7 +8,7 @@ the rule keeps. Per rule and output:
 - no weight set: the rule gives that output nothing;
 - one: that consequent is kept;
 - two or more: they are merged into one, the paper's rule: the mean ``V_N`` of the
-  kept consequents' centres is taken and the output term with the highest membership
+  kept consequents' centres (``term_centres``: a triangle's peak) is taken and the output term with the highest membership
   at ``V_N`` is chosen, which for the evenly spaced triangles of the paper is the
   term whose centre is nearest ``V_N`` (``merge_index``; ties go to the first
   term). The paper writes ``V_N = 1/2 sum Z_Ci``, the mean for two consequents; the
@@ -36,22 +36,37 @@ import fuzzyjax as fj
 from fuzzyjax.membership import membership
 
 
-def term_centres(variable, block: dict, samples: int = 1001):
-    """The centroid of every term of an output variable on its universe.
+def term_centres(variable, block: dict, samples: int = 2001):
+    """The centre of every term of an output variable: the middle of its core.
+
+    A triangle's centre is its peak, a trapezoid's the middle of its plateau
+    (clipped to the universe, for shoulders); any other shape's is the middle of
+    the points of highest membership on a grid of the universe.
 
     Args:
         variable: a ``fuzzyjax.Variable``.
         block: its parameters ``{term: vector}`` (traced or not).
-        samples: grid points on the universe.
+        samples: grid points on the universe, for the other shapes.
 
     Returns:
-        ``(n_terms,)`` centres (the peak of a symmetric triangle).
+        ``(n_terms,)`` centres.
     """
-    z = jnp.linspace(*variable.universe, samples)
+    lo, hi = variable.universe
+    z = jnp.linspace(lo, hi, samples)
     out = []
     for t in variable.terms:
-        mu = membership(t.shape, z, block[t.name])
-        out.append(jnp.sum(mu * z) / jnp.maximum(jnp.sum(mu), 1e-30))
+        p = jnp.asarray(block[t.name])
+        if t.shape == "triangle":
+            c = p[1]
+        elif t.shape == "trapezoid":
+            c = 0.5 * (jnp.clip(p[1], lo, hi) + jnp.clip(p[2], lo, hi))
+        else:
+            mu = membership(t.shape, z, p)
+            core = mu >= jnp.max(mu) - 1e-6
+            c = 0.5 * (
+                jnp.min(jnp.where(core, z, hi)) + jnp.max(jnp.where(core, z, lo))
+            )
+        out.append(c)
     return jnp.stack(out)
 
 

@@ -1,0 +1,215 @@
+"""GA and rule-base reduction (Section 3.2): planted masks, merge rule, reduced
+systems."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import fuzzyjax as fj
+from tuning import ga, rulebase, strategy
+
+PLANTED = np.array([1, 0, 0, 1, 1, 0, 1, 0, 1, 1, 0, 0, 0, 1, 1, 0, 1, 0, 1, 1], bool)
+
+
+def hamming(population):
+    return jnp.sum(population != jnp.asarray(PLANTED), axis=-1).astype(jnp.float32)
+
+
+def test_ga_recovers_planted_bits():
+    strat = ga.ga(24, PLANTED.size)
+    state, history = strategy.jit_run(strat, hamming, jax.random.key(0), 40)
+    best, cost = strat.best(state)
+    np.testing.assert_array_equal(np.asarray(best), PLANTED)
+    assert float(cost) == 0.0
+    assert np.all(np.diff(np.asarray(history.best_cost)) <= 0)
+
+
+def test_ga_nan_never_wins_and_seed_is_member_zero():
+    seed = ~PLANTED
+
+    def poisoned(population):
+        c = hamming(population)
+        return jnp.where(c < 3, jnp.nan, c)  # the near-optimal ones are NaN
+
+    strat = ga.ga(16, PLANTED.size, seed=seed, seed_flip=0.1)
+    init = strat.init(jax.random.key(1))
+    np.testing.assert_array_equal(np.asarray(init.population[0]), seed)
+    state, history = strategy.jit_run(strat, poisoned, jax.random.key(1), 30)
+    assert float(state.best_cost) >= 3.0
+    assert np.all(np.isfinite(np.asarray(history.best_cost)))
+    assert float(hamming(state.best[None])[0]) == float(state.best_cost)
+
+
+def test_ga_bad_configuration():
+    with pytest.raises(ValueError, match="population_size"):
+        ga.ga(1, 4)
+    with pytest.raises(ValueError, match="elitism"):
+        ga.ga(4, 4, elitism=4)
+    with pytest.raises(ValueError, match="genes"):
+        ga.ga(4, 4, seed=np.ones(5, bool))
+
+
+@pytest.mark.parametrize(
+    ("kept", "expected"),
+    [
+        ([0, 0, 0, 0, 0], -1),  # nothing kept: the rule gives this output nothing
+        ([0, 0, 0, 1, 0], 3),  # one consequent: kept as it is
+        ([1, 0, 1, 0, 0], 1),  # centres 0, 10: mean 5 -> SS (5)
+        ([1, 0, 0, 0, 1], 2),  # 0, 20: mean 10 -> MS
+        ([1, 1, 0, 0, 1], 2),  # 0, 5, 20: mean 8.33 -> MS (10)
+        ([0, 1, 1, 0, 0], 1),  # 5, 10: mean 7.5, a tie -> the first term
+        ([1, 1, 1, 1, 1], 2),  # all: mean 10 -> MS
+    ],
+)
+def test_merge_rule_hand_cases(kept, expected):
+    centres = jnp.array([0.0, 5.0, 10.0, 15.0, 20.0])
+    assert int(rulebase.merge_index(np.array(kept, bool), centres)) == expected
+
+
+def test_merge_rule_uneven_centres_and_batches():
+    centres = jnp.array([-1.0, 0.0, 4.0])
+    kept = np.array([[1, 0, 1], [1, 1, 0], [0, 0, 1], [0, 0, 0]], bool)
+    # means 1.5 -> 0.0 (index 1); -0.5 -> tie of -1 and 0 -> index 0; 4 -> 2; none.
+    np.testing.assert_array_equal(
+        np.asarray(rulebase.merge_index(kept, centres)), [1, 0, 2, -1]
+    )
+
+
+def test_term_centres_of_the_paper_outputs():
+    system, params = fj.presets.paper_controller()
+    cands = rulebase.candidates(system)
+    speed, omega = cands.centres(params)
+    np.testing.assert_allclose(np.asarray(speed), [0, 5, 10, 15, 20], atol=1e-5)
+    np.testing.assert_allclose(np.asarray(omega), [-180, -90, 0, 90, 180], atol=1e-4)
+
+
+# ---------------------------------------------------------------- paper rule base
+
+SYSTEM, PARAMS = fj.presets.paper_controller()
+CANDS = rulebase.candidates(SYSTEM)
+PAPER_BITS = CANDS.chromosome_of(SYSTEM)
+GRID = jnp.stack(
+    jnp.meshgrid(jnp.linspace(0, 100, 41), jnp.linspace(-180, 180, 37)), -1
+).reshape(-1, 2)
+
+
+@jax.jit
+def _candidate_outputs(bits):
+    return fj.evaluate(CANDS.system, CANDS.candidate_params(bits, PARAMS), GRID)
+
+
+def test_paper_chromosome_reproduces_the_paper_system():
+    assert CANDS.num_rules == 25 and CANDS.num_genes == 250
+    assert int(CANDS.num_active(PAPER_BITS)) == 25
+    assert int(PAPER_BITS.sum()) == 50  # one consequent per rule and output
+    full = fj.evaluate(SYSTEM, PARAMS, GRID)
+    np.testing.assert_allclose(
+        np.asarray(_candidate_outputs(PAPER_BITS)), np.asarray(full), atol=1e-4
+    )
+    reduced, _ = CANDS.reduced_system(PAPER_BITS, PARAMS)
+    assert {str(r) for r in reduced.rules} == {str(r) for r in SYSTEM.rules}
+
+
+def test_reduced_system_agrees_where_removed_rules_do_not_fire():
+    bits = np.asarray(PAPER_BITS).reshape(25, 10).copy()
+    removed = [i for i, a in enumerate(CANDS.antecedents) if a[0] == "VLD"]
+    bits[removed] = False
+    # and a merge: rule (MD, ZA) keeps MS and VFS -> mean 15 -> FS.
+    md_za = CANDS.antecedents.index(("MD", "ZA"))
+    bits[md_za, 4] = True
+    bits = bits.reshape(-1)
+    reduced, rparams = CANDS.reduced_system(bits, PARAMS)
+    assert len(reduced.rules) == 20
+    text = rulebase.format_rules(reduced)
+    assert "if e_d is MD and e_theta is ZA then V is FS and omega is ZAV" in text
+    assert all("e_d is VLD" not in line for line in text.splitlines())
+    out_reduced = np.asarray(fj.evaluate(reduced, rparams, GRID))
+    # The reduced system equals the candidate system with the same chromosome.
+    np.testing.assert_allclose(
+        out_reduced, np.asarray(_candidate_outputs(jnp.asarray(bits))), atol=1e-4
+    )
+    full = np.asarray(fj.evaluate(SYSTEM, PARAMS, GRID))
+    e_d, e_theta = np.asarray(GRID).T
+    # VLD fires only above the LD peak (34.58); the (MD, ZA) rule only where MD
+    # (9.428 < e_d < 34.58) and ZA (-80 < e_theta < 50) do. Elsewhere they agree.
+    merged = (e_d > 9.428) & (e_d < 34.58) & (e_theta > -80) & (e_theta < 50)
+    quiet = (e_d <= 34.58) & ~merged
+    np.testing.assert_allclose(out_reduced[quiet], full[quiet], atol=1e-4)
+    vld = e_d >= 60
+    assert np.abs(out_reduced[vld] - full[vld]).max() > 1.0
+
+
+def test_candidates_refuse_what_they_cannot_reproduce():
+    from dataclasses import replace
+
+    with pytest.raises(ValueError, match="max aggregation"):
+        rulebase.candidates(replace(SYSTEM, aggregation="sum"))
+    odd = replace(SYSTEM, rules=(fj.parse_rule("if e_d is ZD then V is ZS"),))
+    with pytest.raises(ValueError, match="not a candidate rule"):
+        CANDS.chromosome_of(odd)
+    with pytest.raises(ValueError, match="removes every rule"):
+        CANDS.reduced_system(np.zeros(250, bool), PARAMS)
+
+
+# ---------------------------------------------------------------- synthetic problem
+
+
+def _partition(name, names):
+    return fj.strong_partition(name, (0.0, 1.0), names, np.linspace(0, 1, len(names)))
+
+
+SYN_INPUTS = (_partition("x", ("L", "M", "H")), _partition("y", ("L", "M", "H")))
+SYN_OUTPUT = fj.Variable(
+    "z",
+    (0.0, 1.0),
+    tuple(
+        fj.Term(n, "triangle", (c - 0.5, c, c + 0.5))
+        for n, c in zip(("A", "B", "C"), (0.0, 0.5, 1.0), strict=True)
+    ),
+)
+# Planted rule base: (x, y) -> z, None = removed.
+PLANTED_TABLE = {
+    ("L", "L"): "A",
+    ("L", "M"): "A",
+    ("L", "H"): None,
+    ("M", "L"): "C",
+    ("M", "M"): "A",
+    ("M", "H"): "C",
+    ("H", "L"): None,
+    ("H", "M"): "C",
+    ("H", "H"): "A",
+}
+
+
+def test_ga_recovers_a_planted_rule_base():
+    rules = [
+        fj.Rule((("x", x, False), ("y", y, False)), (("z", z),))
+        for (x, y), z in PLANTED_TABLE.items()
+        if z is not None
+    ]
+    # Where no rule fires the output is 0, which no single rule gives (A's centroid
+    # on the universe is 1/6), so a removed rule is told apart from every kept one.
+    target = fj.FuzzySystem(
+        SYN_INPUTS, (SYN_OUTPUT,), rules, resolution=101, defaults=(0.0,)
+    )
+    tparams = target.init_params()
+    cands = rulebase.candidates(target)
+    g = jnp.linspace(0, 1, 11)
+    x = jnp.stack(jnp.meshgrid(g, g), -1).reshape(-1, 2)
+    want = fj.evaluate(target, tparams, x)
+
+    def cost(bits):
+        y = fj.evaluate(cands.system, cands.candidate_params(bits, tparams), x)
+        return jnp.mean((y - want) ** 2) + 1e-4 * cands.num_active(bits)
+
+    strat = ga.ga(48, cands.num_genes, tournament_size=3, elitism=2)
+    state, _ = strategy.jit_run(strat, jax.vmap(cost), jax.random.key(0), 60)
+    table = np.asarray(cands.table(state.best, tparams))[:, 0]
+    names = SYN_OUTPUT.term_names
+    found = {
+        a: (None if k < 0 else names[k])
+        for a, k in zip(cands.antecedents, table, strict=True)
+    }
+    assert found == PLANTED_TABLE
+    assert int(cands.num_active(state.best)) == 7
