@@ -1,11 +1,11 @@
-# The two commands of the README: `make test` and (later) `make reproduce`.
+# The two commands of the README: `make reproduce` and `make test`.
 # Each creates the virtual environment on a fresh machine if it is missing.
 PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: test lint benchmark clean
+.PHONY: test reproduce lint benchmark clean
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -18,12 +18,16 @@ test: $(STAMP)
 	$(VENV)/bin/ruff format --check .
 	$(PY) -m pytest -q
 
+reproduce: $(STAMP)
+	$(PY) -m tuning.reproduce --out results
+
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 
 benchmark: $(STAMP)
 	$(PY) benchmarks/fis.py
+	$(PY) benchmarks/rollout.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis .ruff_cache *.egg-info

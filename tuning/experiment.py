@@ -1,16 +1,20 @@
 """The paper's experiment (Section 4): every controller on the four paths, without and
 with localisation noise.
 
-Each controller runs on the four stacked paths in one vmapped call; the noise rows
-are a Monte Carlo over many seeds, again one vmapped call per controller, reduced to
-metrics inside the call so that no per-seed trace is kept.
+Controllers of the same kind (the FLC with default, published and tuned parameters,
+say) run together: one vmapped call over their parameters and the four stacked
+paths gives the noise-free traces and one noisy example (the noise scale is a traced
+leaf, so 0 and 0.01 m are the same program), and one more gives the Monte Carlo over
+many seeds, reduced to metrics inside the call so that no per-seed trace is kept.
 """
 
 from __future__ import annotations
 
+from functools import partial
 from typing import NamedTuple
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 
 import dynamics as dyn
@@ -25,24 +29,20 @@ class Entry(NamedTuple):
     params: object
 
 
-class Run(NamedTuple):
-    """Noise-free results of one controller on the stacked paths.
+class Result(NamedTuple):
+    """One controller's results on the stacked paths (host arrays).
 
     Attributes:
-        trajectory: ``dyn.Trajectory`` with a leading path axis.
-        metrics: ``dyn.Metrics``, each field of shape ``(n_paths,)``.
+        trajectory: noise-free ``dyn.Trajectory``, leading axis the paths.
+        metrics: noise-free ``dyn.Metrics``, fields ``(n_paths,)``.
+        example: a noisy ``dyn.Trajectory`` (the first seed), leading axis the paths.
+        noise: Monte Carlo ``dyn.Metrics``, fields ``(n_seeds, n_paths)``.
     """
 
     trajectory: dyn.Trajectory
     metrics: dyn.Metrics
-
-
-class NoiseRun(NamedTuple):
-    """Monte Carlo results: ``dyn.Metrics`` with fields ``(n_seeds, n_paths)``, and
-    one noisy trajectory per path (the first seed) for the figures."""
-
-    metrics: dyn.Metrics
     example: dyn.Trajectory
+    noise: dyn.Metrics
 
 
 def baseline_entries(dtype=None) -> list[Entry]:
@@ -73,46 +73,80 @@ def fuzzy_entry(key, label, system, fuzzy_params, distance_scale=None) -> Entry:
     )
 
 
-def run(entry: Entry, paths: dyn.Path, pose0=dyn.INITIAL_POSE) -> Run:
-    """All stacked ``paths`` in one vmapped call, without noise."""
-
-    @jax.jit
-    def go(params, paths):
-        traj = jax.vmap(lambda p: dyn.rollout(entry.controller, params, p, pose0))(
-            paths
-        )
-        return traj, dyn.metrics(traj)
-
-    trajectory, metrics = go(entry.params, paths)
-    return Run(trajectory, metrics)
-
-
-def run_noise(entry: Entry, paths: dyn.Path, key, seeds: int, pose0=dyn.INITIAL_POSE):
-    """A Monte Carlo over ``seeds`` noise keys on every stacked path, one call."""
+def _programs(controller, pose0):
     noise = dyn.noise.paper_noise()
-    keys = jax.random.split(key, seeds)
 
-    def one(params, path, k):
-        traj = dyn.rollout(entry.controller, params, path, pose0, noise=noise, key=k)
-        return dyn.metrics(traj)
-
-    @jax.jit
-    def go(params, paths, keys):
-        per_path = jax.vmap(one, in_axes=(None, 0, None))
-        return jax.vmap(per_path, in_axes=(None, None, 0))(params, paths, keys)
-
-    @jax.jit
-    def example(params, paths, k):
-        return jax.vmap(
-            lambda p: dyn.rollout(
-                entry.controller, params, p, pose0, noise=noise, key=k
+    def traces(params, paths, key, scale):
+        def one(path):
+            return dyn.rollout(
+                controller,
+                params,
+                path,
+                pose0,
+                noise=dyn.noise.Noise(noise.kind, scale),
+                key=key,
             )
-        )(paths)
 
-    return NoiseRun(
-        go(entry.params, paths, keys), example(entry.params, paths, keys[0])
-    )
+        return jax.vmap(one)(paths)
+
+    @partial(jax.jit, static_argnums=3)
+    def clean_and_noisy(batch, paths, key, size):
+        scales = jnp.asarray([0.0, noise.scale], paths.samples.position.dtype)
+        per_scale = jax.vmap(traces, in_axes=(None, None, None, 0))
+        trajectory = jax.vmap(per_scale, in_axes=(0, None, None, None), axis_size=size)(
+            batch, paths, key, scales
+        )
+        return trajectory, dyn.metrics(trajectory)
+
+    @partial(jax.jit, static_argnums=3)
+    def monte_carlo(batch, paths, keys, size):
+        def metrics(params, path, key):
+            traj = dyn.rollout(controller, params, path, pose0, noise=noise, key=key)
+            return dyn.metrics(traj)
+
+        per_path = jax.vmap(metrics, in_axes=(None, 0, None))
+        per_seed = jax.vmap(per_path, in_axes=(None, None, 0))
+        return jax.vmap(per_seed, in_axes=(0, None, None), axis_size=size)(
+            batch, paths, keys
+        )
+
+    return clean_and_noisy, monte_carlo
 
 
-def to_numpy(tree):
-    return jax.tree.map(np.asarray, tree)
+def run_all(entries, paths, key, seeds: int, pose0=dyn.INITIAL_POSE, progress=None):
+    """Every entry without noise, one noisy example, and the noise Monte Carlo.
+
+    Entries with the same controller run in one call, their parameters stacked.
+
+    Args:
+        entries: the ``Entry`` list.
+        paths: the stacked paths (``dyn.paths.stack``).
+        key: PRNG key; the Monte Carlo uses ``seeds`` keys split from it, the
+            example the first of them.
+        seeds: Monte Carlo size.
+        progress: optional callable wrapping an iterable (a progress bar).
+
+    Returns:
+        ``{entry.key: Result}`` (numpy arrays).
+    """
+    groups: dict = {}
+    for e in entries:
+        groups.setdefault(e.controller, []).append(e)
+    keys = jax.random.split(key, seeds)
+    results = {}
+    items = list(groups.items())
+    for controller, members in progress(items) if progress else items:
+        clean_and_noisy, monte_carlo = _programs(controller, pose0)
+        batch = jax.tree.map(lambda *x: jnp.stack(x), *[m.params for m in members])
+        trajectory, metrics = clean_and_noisy(batch, paths, keys[0], len(members))
+        noise = monte_carlo(batch, paths, keys, len(members))
+        host = jax.tree.map(np.asarray, (trajectory, metrics, noise))
+        for i, m in enumerate(members):
+            t, mt, n = jax.tree.map(lambda x, i=i: x[i], host)
+            results[m.key] = Result(
+                trajectory=jax.tree.map(lambda x: x[0], t),
+                metrics=jax.tree.map(lambda x: x[0], mt),
+                example=jax.tree.map(lambda x: x[1], t),
+                noise=n,
+            )
+    return results

@@ -65,7 +65,9 @@ def errors(path, time, runs: dict, labels: dict, title: str):
 
 def wheel_speeds(path, time, wheels: dict, labels: dict, limit: float, title: str):
     """Wheel speeds over time (Figures 12, 20); ``wheels[key]`` is ``(N, 2)``."""
-    fig, axes = plt.subplots(len(wheels), 1, figsize=(9, 2.6 * len(wheels)), sharex=True)
+    fig, axes = plt.subplots(
+        len(wheels), 1, figsize=(9, 2.6 * len(wheels)), sharex=True
+    )
     axes = np.atleast_1d(axes)
     for ax, (key, w) in zip(axes, wheels.items(), strict=True):
         ax.plot(time, w[:, 0], lw=1, label=r"$\omega_R$")

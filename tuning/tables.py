@@ -178,9 +178,28 @@ def paragraph_iv(rows: dict, labels: dict) -> str:
     if flc:
         peak = max(float(np.max(rows[k]["max_right"])) for k in flc)
         parts.append(
-            f"The FLCs stay within a few rad/s (at most {peak:.1f} rad/s), like the "
-            "paper's 3-9 rad/s; efforts (the integral of |wR| + |wL|) are set by the "
-            "path length and agree in order of magnitude with the paper's."
+            f"The FLCs' wheel speeds peak at {peak:.1f} rad/s (during the initial "
+            "transient; the paper's 3-9 rad/s)."
+        )
+    if "flc_published" in rows:
+        ours = rows["flc_published"]["effort"]
+        theirs = [paper.TABLE_IV["flc_published"][p][2] for p in PATHS]
+        radius = 0.035
+        parts.append(
+            "For a controller that follows its path, the effort (the integral of "
+            "|wR| + |wL|) is about twice the path length over the wheel radius: ours "
+            + ", ".join(
+                f"{p} {e:.0f} rad ({e * radius / 2:.1f} m)"
+                for p, e in zip(PATHS, ours, strict=True)
+            )
+            + "; the paper's "
+            + ", ".join(
+                f"{p} {e:.0f} rad ({e * radius / 2:.1f} m)"
+                for p, e in zip(PATHS, theirs, strict=True)
+            )
+            + ". The paper's efforts thus imply paths of other lengths than the "
+            "pinned ones (3 m at 0.1 m/s for 30 s), so they agree only where the "
+            "lengths do."
         )
     return " ".join(parts)
 
