@@ -8,11 +8,12 @@ the rule keeps. Per rule and output:
 - no weight set: the rule gives that output nothing;
 - one: that consequent is kept;
 - two or more: they are merged into one, the paper's rule: the mean ``V_N`` of the
-  kept consequents' centres (``term_centres``: a triangle's peak) is taken and the output term with the highest membership
-  at ``V_N`` is chosen, which for the evenly spaced triangles of the paper is the
-  term whose centre is nearest ``V_N`` (``merge_index``; ties go to the first
-  term). The paper writes ``V_N = 1/2 sum Z_Ci``, the mean for two consequents; the
-  mean is used for any number.
+  kept consequents' centres (``term_centres``: a triangle's peak) is taken and
+  the output term with the highest membership at ``V_N`` is chosen, which for the
+  evenly spaced triangles of the paper is the term whose centre is nearest
+  ``V_N`` (``merge_index``; ties go to the first term). The paper writes
+  ``V_N = 1/2 sum Z_Ci``, the mean for two consequents; the mean is used for any
+  number.
 
 A rule with no consequent on any output is removed; the others are *active*.
 

@@ -1,0 +1,105 @@
+"""Refinement (optax, keep-best) on the real four-path objective and on toys."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from tuning import cli, objectives, refine
+
+# The same objective and settings as the script's small run, so the compiled
+# refinement is shared with tests/test_tuning_cli.py.
+OBJECTIVE = cli.paper_objective(
+    ("straight", "circular", "triangular", "lissajous"),
+    30.0,
+    0,
+    3,
+    "mean",
+    0.9,
+    "float32",
+)
+
+
+def _refine(x0):
+    return cli._jitted("refine")(
+        cli.truncated(OBJECTIVE, 100),
+        jnp.asarray(x0, jnp.float32),
+        steps=3,
+        optimizer="adam",
+        learning_rate=0.2,
+        clip_norm=1e-2,
+        project=objectives.project_vector,
+    )
+
+
+def test_refinement_lowers_the_cost_of_the_default_start():
+    result = _refine(objectives.DEFAULT_VECTOR)
+    start = float(OBJECTIVE.jitted("cost")(jnp.asarray(objectives.DEFAULT_VECTOR)))
+    assert float(result.start_cost) == pytest.approx(start, rel=1e-4)
+    assert start == pytest.approx(0.0383, abs=1e-3)  # evenly spaced default
+    assert float(result.cost) < start - 5e-4
+    assert float(result.cost) == float(np.min(np.asarray(result.history)))
+    again = float(OBJECTIVE.jitted("cost")(result.params))
+    assert again == pytest.approx(float(result.cost), rel=1e-3)
+    x = np.asarray(result.params)
+    assert np.all(np.diff(x[[4, 3, 0, 1, 2]]) >= 0) and np.all(np.diff(x[5:]) >= 0)
+
+
+def test_keep_best_never_returns_worse():
+    # A start at the minimum with a huge step: every iterate is worse.
+    def bowl(x):
+        return jnp.sum((x - 2.0) ** 2)
+
+    run = jax.jit(
+        lambda x: refine.refine(bowl, x, steps=5, learning_rate=50.0, clip_norm=None)
+    )
+    result = run(jnp.full(3, 2.0))
+    np.testing.assert_array_equal(np.asarray(result.params), 2.0)
+    assert float(result.cost) == 0.0 and int(result.best_step) == 0
+
+    # NaN costs along the way never win.
+    def spiky(x):
+        c = jnp.sum((x - 2.0) ** 2)
+        return jnp.where(c < 0.5, jnp.nan, c)
+
+    result = jax.jit(lambda x: refine.refine(spiky, x, steps=40, learning_rate=0.1))(
+        jnp.zeros(3)
+    )
+    assert np.isfinite(float(result.cost)) and float(result.cost) >= 0.5
+
+
+@pytest.mark.parametrize("optimizer", ["adam", "lbfgs"])
+def test_optimizers_converge_on_a_quadratic(optimizer):
+    def quad(p):
+        return jnp.sum((p["a"] - 1.0) ** 2) + 3.0 * (p["b"] + 0.5) ** 2
+
+    start = {"a": jnp.zeros(2), "b": jnp.asarray(0.0)}
+    result = jax.jit(
+        lambda s: refine.refine(
+            quad, s, steps=200, optimizer=optimizer, learning_rate=0.05, clip_norm=10.0
+        )
+    )(start)
+    np.testing.assert_allclose(np.asarray(result.params["a"]), 1.0, atol=1e-2)
+    assert float(result.params["b"]) == pytest.approx(-0.5, abs=1e-2)
+
+
+def test_bad_refinement_options():
+    with pytest.raises(ValueError, match="optimizer"):
+        refine.make_optimizer("sgd")
+    with pytest.raises(ValueError, match="clip_norm"):
+        refine.make_optimizer("adam", clip_norm=0.0)
+    with pytest.raises(ValueError, match="steps"):
+        refine.refine(lambda x: x, 1.0, steps=-1)
+
+
+def test_order_repair_and_robust_cost():
+    v = jnp.array([10.0, -5.0, 100.0, 50.0, -170.0, 30.0, 20.0, 40.0, 10.0])
+    fixed = np.asarray(objectives.order_vector(v))
+    np.testing.assert_array_equal(fixed[[4, 3, 0, 1, 2]], [-170, -5, 10, 50, 100])
+    np.testing.assert_array_equal(fixed[5:], [10, 20, 30, 40])
+    clipped = np.asarray(objectives.project_vector(v.at[2].set(400.0)))
+    assert clipped.max() <= 180.0
+    with pytest.raises(ValueError, match="unknown path"):
+        objectives.paper_objective(("straight", "spiral"))
+    with pytest.raises(ValueError, match="noise_seeds"):
+        objectives.paper_objective(noise_seeds=-1)
