@@ -12,6 +12,7 @@ from . import io as io
 from . import membership as membership
 from . import operators as operators
 from . import presets as presets
+from . import type2 as type2
 from .inference import OutputSets as OutputSets
 from .inference import aggregated_output as aggregated_output
 from .inference import evaluate as evaluate
@@ -31,6 +32,14 @@ from .rules import parse_rule as parse_rule
 from .rules import rules_from_table as rules_from_table
 from .system import FuzzySystem as FuzzySystem
 from .system import Params as Params
+from .type2 import Type2Params as Type2Params
+from .type2 import Type2System as Type2System
+from .type2 import evaluate_type2 as evaluate_type2
+from .type2 import firing_intervals as firing_intervals
+from .type2 import interval_centroid as interval_centroid
+from .type2 import output_sets_type2 as output_sets_type2
+from .type2 import paper_controller_type2 as paper_controller_type2
+from .type2 import type_reduce as type_reduce
 from .variable import Term as Term
 from .variable import Variable as Variable
 
