@@ -38,7 +38,15 @@ from ._math import safe_atan2, safe_norm, wrap_angle
 from .paths import Reference
 from .robot import Robot, wheel_speeds
 
-CONTROLLER_NAMES = ("fuzzy", "mns", "clik", "jacobian_transpose", "kanayama")
+CONTROLLER_NAMES = (
+    "fuzzy",
+    "mns",
+    "clik",
+    "jacobian_transpose",
+    "kanayama",
+    "sliding_mode",
+    "fuzzy_type2",
+)
 
 # Pinned gains (chosen in the project's setup).
 CLIK_GAIN = (5.0, 5.0, 5.0)
@@ -318,7 +326,10 @@ def make(name: str, dtype=None, **kwargs):
         name: one of ``CONTROLLER_NAMES``.
         dtype: parameter dtype.
         **kwargs: for ``"fuzzy"``: ``optimised`` (default ``True``) and
-            ``distance_scale``; for the others, the gains of their ``init_params``.
+            ``distance_scale``; for ``"sliding_mode"``: ``switching`` and gains (see
+            ``dynamics.sliding_mode.fuzzy_sliding_mode``); for ``"fuzzy_type2"``:
+            ``footprint``, ``optimised``, ``type_reduction``, ``distance_scale``;
+            for the others, the gains of their ``init_params``.
 
     Returns:
         ``(controller, params)``.
@@ -328,6 +339,14 @@ def make(name: str, dtype=None, **kwargs):
     """
     if name == "fuzzy":
         return paper_fuzzy(dtype=dtype, **kwargs)
+    if name == "sliding_mode":  # imported here: sliding_mode imports this module
+        from .sliding_mode import fuzzy_sliding_mode
+
+        return fuzzy_sliding_mode(dtype=dtype, **kwargs)
+    if name == "fuzzy_type2":
+        from .fuzzy_type2 import paper_fuzzy_type2
+
+        return paper_fuzzy_type2(dtype=dtype, **kwargs)
     if name not in _BASELINES:
         raise ValueError(
             f"unknown controller {name!r}; choose one of {', '.join(CONTROLLER_NAMES)}"
