@@ -120,8 +120,8 @@ def paragraph_v(rows: dict, labels: dict) -> str:
         beaten = [labels[k] for k in ranked[: ranked.index(best_flc)]]
         parts.append(
             "Unlike the paper, the FLC is not the most accurate controller here: "
-            f"{', '.join(beaten)} track better than the best FLC "
-            f"({labels[best_flc]})."
+            f"{', '.join(beaten)} {'tracks' if len(beaten) == 1 else 'track'} better "
+            f"than the best FLC ({labels[best_flc]})."
         )
     impossible = sorted(
         {k for k, row in paper.TABLE_V.items() for r in row.values() if r[0] > r[1]}
