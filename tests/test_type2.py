@@ -245,13 +245,19 @@ def test_gradients_match_finite_differences():
         system = fj.Type2System(_two_input_system())
         params = system.init_params(footprint={"a": 0.3, "b": 0.2, "u": 0.25})
         flat, unravel = jax.flatten_util.ravel_pytree(params)
-        x = jnp.asarray([[-0.3, 0.5], [0.25, 1.2], [0.55, 0.1], [-0.8, 1.5]])
+        # The last two rows fire no rule: the default, with finite gradients.
+        x = jnp.asarray(
+            [[-0.3, 0.5], [0.25, 1.2], [0.55, 0.1], [-0.8, 1.5], [-0.9, 50.0]]
+            + [[np.nan, np.nan]]
+        )
 
         def loss(theta):
             return jnp.sum(
-                fj.evaluate_type2(system, unravel(theta), x) * jnp.arange(1, 5)[:, None]
+                fj.evaluate_type2(system, unravel(theta), x) * jnp.arange(1, 7)[:, None]
             )
 
+        default = fj.evaluate_type2(system, params, x[4:])
+        np.testing.assert_array_equal(default, 0.0)  # the universe's midpoint
         finite = np.isfinite(np.asarray(flat))
         value_and_grad = jax.jit(jax.value_and_grad(loss))
         grad = np.asarray(value_and_grad(flat)[1])
@@ -269,7 +275,7 @@ def test_gradients_match_finite_differences():
         assert all(float(g) != 0 for g in footprint.values())
 
 
-def test_nothing_fires_gives_the_default_and_finite_gradients():
+def test_nothing_fires_gives_the_default():
     base = _small_system("triangle")
     base = fj.FuzzySystem(base.inputs, base.outputs, base.rules[:1], defaults=(3.0,))
     system = fj.Type2System(base, type_reduction="eiasc")
@@ -280,13 +286,7 @@ def test_nothing_fires_gives_the_default_and_finite_gradients():
     np.testing.assert_array_equal(interval.right[:3], 3.0)
     np.testing.assert_array_equal(fj.evaluate_type2(system, params, x)[:3], 3.0)
     assert np.all(np.isfinite(interval.left)) and interval.left[3] < interval.right[3]
-
-    def loss(p):
-        return jnp.sum(fj.evaluate_type2(system, p, x) * jnp.arange(1.0, 5.0)[:, None])
-
-    grad = jax.grad(loss)(params)
-    assert all(np.all(np.isfinite(g)) for g in jax.tree.leaves(grad))
-    assert float(grad.footprint["x"]) != 0.0
+    # Gradients where nothing fires: see test_gradients_match_finite_differences.
 
 
 def test_term_bounds_closed_forms():
