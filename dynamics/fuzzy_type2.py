@@ -1,5 +1,5 @@
-"""The paper's fuzzy tracking controller (Section 3) with interval type-2 sets: the
-type-2 comparator of Table VI (ref. [31]).
+"""The paper's fuzzy tracking controller (Section 3) with interval type-2 sets, the
+higher-type comparator of Table VI (a type-3 FLC there, ref. [31]).
 
 ``Type2FuzzyController`` is ``dynamics.controllers.FuzzyController`` with
 ``fuzzyjax.evaluate_type2`` in place of ``fuzzyjax.evaluate``: the same inputs

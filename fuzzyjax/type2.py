@@ -1,7 +1,9 @@
-"""Interval type-2 Mamdani inference (the type-2/type-3 comparators of the paper's
-Table VI, ref. [31]; Karnik and Mendel, "Centroid of a type-2 fuzzy set", Information
-Sciences 132, 2001; Wu and Nie, "Comparison and practical implementation of
-type-reduction algorithms for type-2 fuzzy sets and systems", FUZZ-IEEE 2011).
+"""Interval type-2 Mamdani inference: the higher-type fuzzy controller beside which
+the paper's Table VI sets its optimised FLC (a type-3 FLC there, ref. [31]; interval
+type-2 here). Type reduction after Karnik and Mendel, "Centroid of a type-2 fuzzy
+set", Information Sciences 132, 2001, and Wu and Nie, "Comparison and practical
+implementation of type-reduction algorithms for type-2 fuzzy sets and systems",
+FUZZ-IEEE 2011 (EIASC).
 
 An interval type-2 term is a pair of type-1 membership functions, a lower and an
 upper one, with the term's own (principal) function between them; the area between
