@@ -36,6 +36,10 @@ take their upper degree and from which their lower one (the reverse for ``y_r``)
   switch point one sample at a time from the end and stops at the first fixed point;
 - ``"exhaustive"``: every switch point at once from cumulative sums (no loop).
 
+On the paper controller's 201-point grids Karnik-Mendel takes 3 to 5 iterations and
+EIASC about 90 (EIASC is at its best with a few points, such as rule centroids);
+all three give the same interval.
+
 The loops (``jax.lax.while_loop``) only *find* the switch point, on values with the
 gradient stopped; the centroid is then recomputed from it outside the loop. The
 result is the same number, and reverse-mode differentiation never enters a loop (the
