@@ -42,6 +42,8 @@ def test_tables_hold_every_controller_and_path_without_nan(run):
         "flc_published",
         "flc_tuned",
         "flc_reduced",
+        "fuzzy_smc",
+        "type2_flc",
     }
     assert set(results["noise_free"]) == keys
     assert set(results["noise"]) == keys

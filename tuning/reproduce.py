@@ -5,7 +5,8 @@ the paper's (Section 4).
    100 iterations, four 30 s paths, refinement, the GA), or parameters the user names
    with ``--tuned best.json``.
 2. Every controller (MNS, CLIK, Jacobian transpose, Kanayama, the FLC with default,
-   published and tuned parameters, the GA-reduced FLC) on the four paths in one
+   published and tuned parameters, the GA-reduced FLC, a fuzzy sliding-mode
+   controller and an interval type-2 FLC) on the four paths in one
    vmapped call each, without noise, and a Monte Carlo over ``--seeds`` noise keys
    with noise, again one call each.
 3. ``OUT/tables.md`` (Tables IV, V, VI and the e_d unit table, the paper's numbers
@@ -94,6 +95,7 @@ def entries(record: dict):
     """Every controller of the experiment, in table order."""
     import jax.numpy as jnp
 
+    import dynamics as dyn
     import fuzzyjax as fj
 
     from . import experiment as ex
@@ -111,6 +113,18 @@ def entries(record: dict):
             "flc_published", "FLC, published PSO optimum", system, published
         ),
         ex.fuzzy_entry("flc_tuned", "FLC, tuned here", system, tuned),
+    ]
+    rows += [
+        ex.Entry(
+            "fuzzy_smc",
+            "Fuzzy sliding-mode controller",
+            *dyn.controllers.make("sliding_mode"),
+        ),
+        ex.Entry(
+            "type2_flc",
+            "Interval type-2 FLC (published peaks, footprint 0.1)",
+            *dyn.controllers.make("fuzzy_type2", footprint=0.1),
+        ),
     ]
     ga = record.get("ga")
     if ga:

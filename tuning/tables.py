@@ -12,6 +12,9 @@ import numpy as np
 from . import paper
 
 PATHS = paper.PATHS
+# Our rows with noise beside the paper's: the optimised FLC under noise, and our
+# interval type-2 FLC beside the paper's type-3 FLC [31].
+PAPER_NOISE_ROW = {"flc_published": "flc_published_noise", "type2_flc": "type3_flc"}
 
 
 def _f(x, digits=4) -> str:
@@ -74,7 +77,7 @@ def table_vi(noise_rows: dict, labels: dict, seeds: int) -> str:
     )
     lines = [head, "|" + "---|" * 8]
     for key, m in noise_rows.items():
-        paper_key = {"flc_published": "flc_published_noise"}.get(key, key)
+        paper_key = PAPER_NOISE_ROW.get(key, key)
         for p, path in enumerate(PATHS):
             rms = np.asarray(m["rms"])[:, p]
             cells = [
@@ -89,8 +92,9 @@ def table_vi(noise_rows: dict, labels: dict, seeds: int) -> str:
                     _f(_paper(paper.TABLE_VI, paper_key, path, i)),
                 ]
             lines.append("| " + " | ".join(cells) + " |")
+    ours = {PAPER_NOISE_ROW.get(k, k) for k in noise_rows}
     for key, row in paper.TABLE_VI.items():
-        if key in ("type3_flc", "fuzzy_smc") and key not in noise_rows:
+        if key in ("type3_flc", "fuzzy_smc") and key not in ours:
             name = {"type3_flc": "Type-3 FLC [31]", "fuzzy_smc": "FLC-based SMC [36]"}
             for path in PATHS:
                 r = row[path]
@@ -214,11 +218,26 @@ def paragraph_vi(plain: dict, noisy: dict, labels: dict) -> str:
                 f"{labels[key]}: mean RMS {before:.4f} m without noise, {after:.4f} m "
                 f"with it ({100 * (after - before) / before:+.0f} %)."
             )
+    clean = paper.TABLE_VI["flc_published"]
+    rises = [
+        100 * (paper.TABLE_VI["flc_published_noise"][p][0] / clean[p][0] - 1)
+        for p in PATHS
+    ]
     parts.append(
-        "The paper reports a 10-30 % rise for its FLC; with the +-1 cm uniform noise "
-        "of the setup, controllers that react strongly to position (the FLC at small "
-        "e_d, where its sets are narrow) lose more than the smooth classical laws."
+        "The paper reports a rise of "
+        + ", ".join(f"{r:+.0f} %" for r in rises)
+        + " (straight, circular, triangular, lissajous) for its optimised FLC."
     )
+    if "flc_published" in noisy and "flc_published" in plain:
+        i = PATHS.index("triangular")
+        before = plain["flc_published"]["rms"][i]
+        after = float(np.mean(noisy["flc_published"]["rms"][:, i]))
+        if after < before:
+            parts.append(
+                "Noise can lower the published FLC's error: on the triangle it "
+                f"breaks some of the corner loops ({before:.4f} m without noise, "
+                f"{after:.4f} m on average with it)."
+            )
     return " ".join(parts)
 
 
