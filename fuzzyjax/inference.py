@@ -84,6 +84,16 @@ def _aggregated_set(system: FuzzySystem, params: Params, activation, o: int, z):
     var = system.outputs[o]
     degrees, order = firing.sample_terms(var, params.outputs[var.name], z)  # (G, J)
     sets = degrees.T[np.array([order.index(k) for k, _ in plan])]  # (n_items, G)
+    return aggregate_sets(system, activation, sets)
+
+
+def aggregate_sets(system: FuzzySystem, activation, sets):
+    """Implied and aggregated set on the grid, shape ``(B, G)``.
+
+    Args:
+        activation: item activations, shape ``(B, n_items)``.
+        sets: the items' consequent sets sampled on the grid, ``(n_items, G)``.
+    """
     # Materialise the activations and the sampled sets before the grid loop: without
     # the barrier XLA fuses the rule evaluation and the membership functions into it
     # and recomputes them at every (input, grid point).
@@ -91,7 +101,7 @@ def _aggregated_set(system: FuzzySystem, params: Params, activation, o: int, z):
     # (min and max as selects: the operands are never NaN, and the loop runs about
     # three times faster than with NaN-propagating jnp.minimum / jnp.maximum)
     agg = None
-    for k in range(len(plan)):
+    for k in range(sets.shape[0]):
         a, mu = activation[:, k : k + 1], sets[k][None, :]
         implied = op.select_min(a, mu) if system.implication == "min" else a * mu
         if agg is None:

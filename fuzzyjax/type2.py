@@ -62,7 +62,7 @@ import numpy as np
 from . import defuzzify as dz
 from . import firing
 from . import operators as op
-from .inference import _check_input, _chunked
+from .inference import _check_input, _chunked, aggregate_sets
 from .membership import membership
 from .system import FuzzySystem, Params
 
@@ -367,26 +367,6 @@ def _item_activations(system: FuzzySystem, strength, o: int):
     return jnp.stack(acts, axis=-1)
 
 
-def _aggregate(system: FuzzySystem, activation, sets):
-    """Implied and aggregated set on the grid from item activations ``(B, n_items)``
-    and the items' sampled consequent sets ``(n_items, G)``."""
-    activation, sets = jax.lax.optimization_barrier((activation, sets))
-    agg = None
-    for k in range(sets.shape[0]):
-        implied = op.implication(
-            system.implication, activation[:, k : k + 1], sets[k][None, :]
-        )
-        if agg is None:
-            agg = implied
-        elif system.aggregation == "max":
-            agg = jnp.maximum(agg, implied)
-        elif system.aggregation == "sum":
-            agg = agg + implied
-        else:
-            agg = agg + implied - agg * implied
-    return agg
-
-
 def _output_bounds(system: Type2System, params: Type2Params, lower, upper, o, z):
     """Lower and upper aggregated sets of output ``o`` on grid ``z``, ``(B, G)``."""
     base = system.base
@@ -404,8 +384,8 @@ def _output_bounds(system: Type2System, params: Type2Params, lower, upper, o, z)
     )  # (G, J) each, term order
     pick = np.array([k for k, _ in plan])
     return (
-        _aggregate(base, _item_activations(base, lower, o), lo.T[pick]),
-        _aggregate(base, _item_activations(base, upper, o), hi.T[pick]),
+        aggregate_sets(base, _item_activations(base, lower, o), lo.T[pick]),
+        aggregate_sets(base, _item_activations(base, upper, o), hi.T[pick]),
     )
 
 
