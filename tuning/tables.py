@@ -33,40 +33,49 @@ def _paper(table, key, path, i):
     return None if row is None else row[i]
 
 
-def table_iv(rows: dict, labels: dict) -> str:
-    """Controller efforts: ours (max |wR|, max |wL|, integral) and the paper's."""
-    head = (
-        "| Method | Path | max wR (rad/s) | paper | max wL (rad/s) | paper | "
-        "int |wR|+|wL| (rad) | paper |"
-    )
-    lines = [head, "|" + "---|" * 8]
+def _table(rows, labels, columns, published, extra=None) -> str:
+    """Rows ``controller x path``: each of ``columns`` (a title, a metric name and
+    the digits) beside the paper's ``published`` value, then an optional ``extra``
+    column of ours alone."""
+    head = ["Method", "Path"]
+    for title, _, _ in columns:
+        head += [title, "paper"]
+    if extra:
+        head.append(extra[0])
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for key, m in rows.items():
         for p, path in enumerate(PATHS):
             cells = [labels[key], path]
-            for i, name in enumerate(("max_right", "max_left", "effort")):
+            for i, (_, name, digits) in enumerate(columns):
                 cells += [
-                    _f(m[name][p], 2),
-                    _f(_paper(paper.TABLE_IV, key, path, i), 2),
+                    _f(m[name][p], digits),
+                    _f(_paper(published, key, path, i), digits),
                 ]
+            if extra:
+                cells.append(_f(m[extra[1]][p], extra[2]))
             lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
+
+
+def table_iv(rows: dict, labels: dict) -> str:
+    """Controller efforts: ours (max |wR|, max |wL|, integral) and the paper's."""
+    columns = (
+        ("max wR (rad/s)", "max_right", 2),
+        ("max wL (rad/s)", "max_left", 2),
+        ("int |wR|+|wL| (rad)", "effort", 2),
+    )
+    return _table(rows, labels, columns, paper.TABLE_IV)
 
 
 def table_v(rows: dict, labels: dict) -> str:
     """Tracking: ours (RMS, max, std of e_xy, settling time) and the paper's."""
-    head = (
-        "| Method | Path | RMS e_xy (m) | paper | max e_xy (m) | paper | "
-        "std e_xy (m) | paper | settling (s) |"
+    columns = (
+        ("RMS e_xy (m)", "rms", 4),
+        ("max e_xy (m)", "max", 4),
+        ("std e_xy (m)", "std", 4),
     )
-    lines = [head, "|" + "---|" * 9]
-    for key, m in rows.items():
-        for p, path in enumerate(PATHS):
-            cells = [labels[key], path]
-            for i, name in enumerate(("rms", "max", "std")):
-                cells += [_f(m[name][p]), _f(_paper(paper.TABLE_V, key, path, i))]
-            cells.append(_f(m["settling_time"][p], 2))
-            lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+    extra = ("settling (s)", "settling_time", 2)
+    return _table(rows, labels, columns, paper.TABLE_V, extra)
 
 
 def table_vi(noise_rows: dict, labels: dict, seeds: int) -> str:
