@@ -5,6 +5,9 @@ Every function takes host (numpy) results and a path to write a PNG to.
 
 from __future__ import annotations
 
+import csv
+from pathlib import Path
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -133,3 +136,108 @@ def convergence(path, history: dict):
     ax.grid(alpha=0.3, which="both")
     ax.legend()
     _save(fig, path)
+
+
+def orientation_error(trajectory, headings):
+    """``wrap(phi_d - phi)`` per step, ``(n_paths, N)``."""
+    e = np.asarray(headings) - np.asarray(trajectory.pose)[..., 2]
+    return (e + np.pi) % (2 * np.pi) - np.pi
+
+
+def _history(path) -> dict:
+    """The PSO best cost per iteration from the tuning script's ``history.csv``."""
+    path = Path(path)
+    if not path.is_file():
+        return {}
+
+    by_stage: dict = {}
+    with open(path, encoding="utf-8") as f:
+        for row in csv.DictReader(f):
+            if row["stage"] == "pso":
+                by_stage.setdefault("PSO best", ([], []))
+                by_stage["PSO best"][0].append(int(row["step"]))
+                by_stage["PSO best"][1].append(float(row["best_cost"]))
+    return by_stage
+
+
+def write_all(out, results, labels, paths, system, fuzzy_params, history_csv):
+    """Every figure of the reproduction into the folder ``out``.
+
+    Args:
+        results: ``{key: tuning.experiment.Result}`` (host arrays).
+        labels: ``{key: label}``.
+        paths: the stacked paths.
+        system: the paper's fuzzy system; ``fuzzy_params``: its ``default``,
+            ``published`` and ``tuned`` parameters.
+        history_csv: the tuning script's ``history.csv`` (absent with ``--tuned``).
+    """
+    from dynamics.robot import MAX_WHEEL_SPEED
+
+    labels_plot = {k: v.split(" (")[0] for k, v in labels.items()}
+    shown = [k for k in labels if k != "mns"]
+    reference = np.asarray(paths.samples.position)
+    trajectories(
+        out / "trajectories.png",
+        reference,
+        {k: results[k].trajectory.pose for k in shown},
+        labels_plot,
+        "Trajectories without noise (MNS drifts off and is not drawn, as in the paper)",
+    )
+    trajectories(
+        out / "trajectories_noise.png",
+        reference,
+        {k: results[k].example.pose for k in shown},
+        labels_plot,
+        "Trajectories with localisation noise (one seed)",
+    )
+    time_axis = np.asarray(paths.samples.time[0])
+    headings = np.asarray(paths.samples.heading)
+    lissajous = PATHS.index("lissajous")
+    flc = [k for k in labels if k.startswith("flc")]
+    for suffix, field in (("", "trajectory"), ("_noise", "example")):
+        runs = {}
+        for k in flc:
+            traj = getattr(results[k], field)
+            runs[k] = (
+                np.asarray(traj.position_error)[lissajous],
+                orientation_error(traj, headings)[lissajous],
+            )
+        errors(
+            out / f"errors{suffix}.png",
+            time_axis,
+            runs,
+            labels_plot,
+            "Lissajous path: position and orientation errors"
+            + (" with noise (one seed)" if suffix else ""),
+        )
+        wheel_speeds(
+            out / f"wheels{suffix}.png",
+            time_axis,
+            {
+                k: np.asarray(getattr(results[k], field).wheel_speeds)[lissajous]
+                for k in ("flc_published", "flc_tuned")
+            },
+            labels_plot,
+            float(MAX_WHEEL_SPEED),
+            "Lissajous path: wheel speeds"
+            + (" with noise (one seed)" if suffix else ""),
+        )
+    noise_histogram(
+        out / "noise_histogram.png",
+        {k: results[k].noise.rms for k in ("flc_published", "flc_tuned", "clik")},
+        labels_plot,
+        results["clik"].noise.rms.shape[0],
+    )
+    memberships(
+        out / "memberships.png",
+        system,
+        {
+            "default": fuzzy_params["default"],
+            "published": fuzzy_params["published"],
+            "tuned": fuzzy_params["tuned"],
+        },
+    )
+    surfaces(out / "surfaces.png", system, fuzzy_params["tuned"])
+    history = _history(history_csv)
+    if history:  # absent with --tuned
+        convergence(out / "convergence.png", history)

@@ -136,12 +136,6 @@ def entries(record: dict):
     return rows, system, {"default": default, "published": published, "tuned": tuned}
 
 
-def orientation_error(trajectory, headings):
-    """``wrap(phi_d - phi)`` per step, ``(n_paths, N)``."""
-    e = np.asarray(headings) - np.asarray(trajectory.pose)[..., 2]
-    return (e + np.pi) % (2 * np.pi) - np.pi
-
-
 def _progress(items, desc, disable):
     try:
         from tqdm import tqdm
@@ -271,74 +265,15 @@ def run(argv=None) -> dict:
         "",
     ]
 
-    labels_plot = {k: v.split(" (")[0] for k, v in labels.items()}
-    shown = [k for k in labels if k != "mns"]
-    reference = np.asarray(paths.samples.position)
-    figures.trajectories(
-        out / "trajectories.png",
-        reference,
-        {k: results[k].trajectory.pose for k in shown},
-        labels_plot,
-        "Trajectories without noise (MNS drifts off and is not drawn, as in the paper)",
-    )
-    figures.trajectories(
-        out / "trajectories_noise.png",
-        reference,
-        {k: results[k].example.pose for k in shown},
-        labels_plot,
-        "Trajectories with localisation noise (one seed)",
-    )
-    time_axis = np.asarray(paths.samples.time[0])
-    headings = np.asarray(paths.samples.heading)
-    lissajous = tables.PATHS.index("lissajous")
-    flc = [k for k in labels if k.startswith("flc")]
-    for suffix, field in (("", "trajectory"), ("_noise", "example")):
-        runs = {}
-        for k in flc:
-            traj = getattr(results[k], field)
-            runs[k] = (
-                np.asarray(traj.position_error)[lissajous],
-                orientation_error(traj, headings)[lissajous],
-            )
-        figures.errors(
-            out / f"errors{suffix}.png",
-            time_axis,
-            runs,
-            labels_plot,
-            "Lissajous path: position and orientation errors"
-            + (" with noise (one seed)" if suffix else ""),
-        )
-        figures.wheel_speeds(
-            out / f"wheels{suffix}.png",
-            time_axis,
-            {
-                k: np.asarray(getattr(results[k], field).wheel_speeds)[lissajous]
-                for k in ("flc_published", "flc_tuned")
-            },
-            labels_plot,
-            float(dyn.robot.MAX_WHEEL_SPEED),
-            "Lissajous path: wheel speeds"
-            + (" with noise (one seed)" if suffix else ""),
-        )
-    figures.noise_histogram(
-        out / "noise_histogram.png",
-        {k: noise_metrics[k]["rms"] for k in ("flc_published", "flc_tuned", "clik")},
-        labels_plot,
-        seeds,
-    )
-    figures.memberships(
-        out / "memberships.png",
+    figures.write_all(
+        out,
+        results,
+        labels,
+        paths,
         system,
-        {
-            "default": fuzzy_params["default"],
-            "published": fuzzy_params["published"],
-            "tuned": fuzzy_params["tuned"],
-        },
+        fuzzy_params,
+        out / "tuning" / "history.csv",
     )
-    figures.surfaces(out / "surfaces.png", system, fuzzy_params["tuned"])
-    history = _history(out / "tuning" / "history.csv")
-    if history:  # absent with --tuned
-        figures.convergence(out / "convergence.png", history)
     fj.io.save_fis(system, fuzzy_params["tuned"], out / "flc_tuned.fis")
     fj.io.save_fll(system, fuzzy_params["tuned"], out / "flc_tuned.fll")
     fj.io.save_fis(system, fuzzy_params["default"], out / "flc_default.fis")
@@ -398,21 +333,6 @@ def _spread(values) -> dict:
         "std": np.sqrt(var).tolist(),
         "share_infinite": (1.0 - finite.mean(0)).tolist(),
     }
-
-
-def _history(path: Path):
-    if not path.is_file():
-        return {}
-    import csv
-
-    by_stage: dict = {}
-    with open(path, encoding="utf-8") as f:
-        for row in csv.DictReader(f):
-            if row["stage"] == "pso":
-                by_stage.setdefault("PSO best", ([], []))
-                by_stage["PSO best"][0].append(int(row["step"]))
-                by_stage["PSO best"][1].append(float(row["best_cost"]))
-    return by_stage
 
 
 def main(argv=None) -> int:
