@@ -124,8 +124,9 @@ def build_parser() -> argparse.ArgumentParser:
     a(
         "--ga-penalty",
         type=float,
-        default=2e-4,
-        help="GA fitness: cost added per active rule (m)",
+        default=2e-3,
+        help="GA fitness: cost added per active rule (m); at 2e-4 the GA rewrites "
+        "consequents but keeps every rule",
     )
     a("--ga-population", type=int, default=32, help="GA population size")
     a("--ga-generations", type=int, default=20, help="GA generations")
