@@ -16,6 +16,15 @@ Outputs in ``--out``: ``best.json``, ``history.csv``, ``summary.md``, the figure
 (``convergence.png``, ``memberships_before.png``, ``memberships_after.png``,
 ``trajectories.png``) and the tuned controller as ``tuned.fis`` and ``tuned.fll``
 (``reduced.fis`` and ``reduced.fll`` too when the GA ran).
+
+``--controller sliding_mode`` or ``--controller fuzzy_type2`` tunes the fuzzy
+sliding-mode controller's gains or the interval type-2 FLC's peaks and footprint
+instead (``tuning.controllers``), on the same cost with the same PSO and refinement
+(no GA: the rule-base reduction is the paper FLC's). Their swarm starts with the
+reference decisions as its first particles. Outputs: ``best.json`` (``vector`` is
+that controller's decision, ``controller`` its name), ``history.csv``,
+``summary.md``, ``convergence.png`` and ``trajectories.png``; no .fis / .fll (those
+formats hold neither a sliding-mode law nor interval type-2 sets).
 """
 
 from __future__ import annotations
@@ -32,6 +41,7 @@ DEFAULT_OUT = "runs/tuning"
 CHECKPOINT = "checkpoint.npz"
 # The options that change the result; a resumed run must have the same ones.
 RESULT_OPTIONS = (
+    "controller",
     "paths",
     "duration",
     "particles",
@@ -54,6 +64,9 @@ RESULT_OPTIONS = (
     "seed",
     "dtype",
 )
+# Options of checkpoints written before the option existed: their value then.
+OPTION_BEFORE = {"controller": "fuzzy"}
+CONTROLLERS = ("fuzzy", "sliding_mode", "fuzzy_type2")
 EVAL_SEED_OFFSET = 7919  # evaluation noise seeds differ from the training ones
 
 
@@ -68,12 +81,22 @@ def build_parser() -> argparse.ArgumentParser:
         description=(
             "Tune the paper's fuzzy tracking controller: PSO over the nine "
             "membership peaks (Section 3.1), gradient refinement from the PSO best, "
-            "and optionally the GA rule-base reduction (Section 3.2). Costs are the "
+            "and optionally the GA rule-base reduction (Section 3.2); or, with "
+            "--controller, the fuzzy sliding-mode controller's gains or the interval "
+            "type-2 FLC's peaks and footprint by the same PSO. Costs are the "
             "RMS position error (eq. 3.1c, m), averaged over the paths."
         ),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     a = p.add_argument
+    a(
+        "--controller",
+        choices=CONTROLLERS,
+        default="fuzzy",
+        help="the controller to tune: the paper's FLC (nine peaks), the fuzzy "
+        "sliding-mode controller (seven gains, log space) or the interval type-2 "
+        "FLC (nine peaks and one shared footprint)",
+    )
     a(
         "--paths",
         default="straight,circular,triangular,lissajous",
@@ -110,8 +133,9 @@ def build_parser() -> argparse.ArgumentParser:
     a(
         "--learning-rate",
         type=float,
-        default=0.2,
-        help="Adam step size, in degrees / mm of the peaks",
+        default=None,
+        help="Adam step size in decision units (default 0.2 for the peaks in "
+        "degrees / mm and the footprint in percent; 0.01 for the SMC's log10 gains)",
     )
     a("--clip-norm", type=float, default=1e-2, help="gradient clipping (global norm)")
     a(
@@ -181,6 +205,15 @@ def _check(args) -> None:
     if len(set(names)) != len(names):
         raise UsageError(f"--paths names a path twice: {args.paths}")
     args.paths = ",".join(names)
+    if args.ga and args.controller != "fuzzy":
+        raise UsageError(
+            f"--ga reduces the paper FLC's rule base; it does not apply to "
+            f"--controller {args.controller}"
+        )
+    if args.learning_rate is None:
+        from .controllers import spec
+
+        args.learning_rate = spec(args.controller).learning_rate
     positive = (
         ("--particles", args.particles),
         ("--iterations", args.iterations),
@@ -249,6 +282,28 @@ def paper_objective(paths, duration, noise_seeds, seed, reduce, quantile, dtype)
 
 
 @lru_cache(maxsize=16)
+def controller_objective(
+    controller, paths, duration, noise_seeds, seed, reduce, quantile, dtype
+):
+    """The cached objective of ``controller`` (``tuning.controllers``)."""
+    if controller == "fuzzy":
+        return paper_objective(
+            paths, duration, noise_seeds, seed, reduce, quantile, dtype
+        )
+    from .controllers import spec
+
+    return spec(controller).build(
+        paths,
+        duration=duration,
+        noise_seeds=noise_seeds,
+        seed=seed,
+        reduce=reduce,
+        quantile=quantile,
+        dtype=dtype,
+    )
+
+
+@lru_cache(maxsize=16)
 def truncated(objective, truncate):
     """``objective`` with truncated back-propagation (cached)."""
     from . import objectives
@@ -265,6 +320,32 @@ def swarm(particles, topology, dtype):
     return pso.pso(
         particles, lower, upper, topology=topology, repair=objectives.project_vector
     )
+
+
+@lru_cache(maxsize=16)
+def controller_swarm(controller, particles, topology, dtype):
+    """The cached PSO strategy over ``controller``'s bounds."""
+    if controller == "fuzzy":
+        return swarm(particles, topology, dtype)
+    from . import pso
+    from .controllers import spec
+
+    s = spec(controller)
+    lower, upper = s.bounds(dtype)
+    return pso.pso(particles, lower, upper, topology=topology, repair=s.project)
+
+
+def seeded(state, controller, dtype):
+    """``state`` with the reference decisions of ``controller`` as its first
+    particles (as many as there are particles)."""
+    import jax.numpy as jnp
+
+    from .controllers import spec
+
+    refs = jnp.asarray(list(spec(controller).references.values()), dtype)
+    refs = refs[: state.position.shape[0]]
+    position = state.position.at[: refs.shape[0]].set(refs)
+    return state._replace(position=position, best_position=position)
 
 
 @lru_cache(maxsize=16)
@@ -387,10 +468,11 @@ class _Run:
         if not isinstance(saved, dict):
             raise checkpoint.CheckpointError(f"{self.ckpt} has no configuration")
         changed = [
-            f"--{k.replace('_', '-')} (checkpoint: {saved.get(k)!r}, now: "
+            f"--{k.replace('_', '-')} (checkpoint: "
+            f"{saved.get(k, OPTION_BEFORE.get(k))!r}, now: "
             f"{self.config[k]!r})"
             for k in RESULT_OPTIONS
-            if saved.get(k) != self.config[k]
+            if saved.get(k, OPTION_BEFORE.get(k)) != self.config[k]
         ]
         if changed:
             raise UsageError(
@@ -408,7 +490,8 @@ class _Run:
         from . import checkpoint, pso, sharding, strategy
 
         a = self.args
-        objective = paper_objective(
+        objective = controller_objective(
+            a.controller,
             self.paths,
             a.duration,
             a.noise_seeds,
@@ -417,7 +500,7 @@ class _Run:
             a.robust_quantile,
             self.dtype,
         )
-        swarm_ = swarm(a.particles, a.topology, self.dtype)
+        swarm_ = controller_swarm(a.controller, a.particles, a.topology, self.dtype)
         shard = None
         if jax.device_count() > 1 and a.particles % jax.device_count() == 0:
             shard = sharding.population_sharding()
@@ -434,6 +517,8 @@ class _Run:
             mean = list(self.arrays["pso_history.mean"])
         else:
             state = strategy.jit_init_state(swarm_, self.key, shard)
+            if a.controller != "fuzzy":
+                state = seeded(state, a.controller, self.dtype)
             best, mean = [], []
         done = int(state.iteration)
         start = time.perf_counter()
@@ -459,7 +544,7 @@ class _Run:
         return objective, state
 
     def refine_stage(self, objective, x0):
-        from . import objectives
+        from .controllers import spec
 
         a = self.args
         if "refine.params" in self.arrays:
@@ -482,7 +567,7 @@ class _Run:
                     optimizer=a.optimizer,
                     learning_rate=a.learning_rate,
                     clip_norm=a.clip_norm,
-                    project=objectives.project_vector,
+                    project=spec(a.controller).project,
                 )
                 params, cost = np.asarray(result.params), float(result.cost)
                 history = np.asarray(result.history)
@@ -553,6 +638,7 @@ class _Run:
         import jax.numpy as jnp
 
         from . import objectives
+        from .controllers import spec
 
         header = self.load() if self.args.resume else None
         a = self.args
@@ -585,6 +671,15 @@ class _Run:
                 ("ga", i, b, m)
                 for i, (b, m) in enumerate(zip(*ga_result[4:], strict=True))
             ]
+        if a.controller != "fuzzy":
+            return write_controller_outputs(
+                self,
+                objective,
+                spec(a.controller).project(jnp.asarray(x_tuned)),
+                tuned_cost,
+                pso_cost,
+                rows,
+            )
         return write_outputs(
             self,
             objective,
@@ -795,6 +890,118 @@ def write_outputs(run: _Run, objective, x_tuned, tuned_cost, pso_cost, rows, ga_
         + ", ".join(f"{v:.4g}" for v in record["vector"]),
         "",
         *ga_lines,
+        "Wall time (s): "
+        + ", ".join(f"{k} {v:.1f}" for k, v in run.timings.items())
+        + ".",
+        "",
+    ]
+    (out / "summary.md").write_text("\n".join(lines), encoding="utf-8")
+    record["summary"] = {"plain": columns_plain, "noisy": columns_noisy}
+    return record
+
+
+def write_controller_outputs(run: _Run, objective, x_tuned, tuned_cost, pso_cost, rows):
+    """The outputs of a ``--controller sliding_mode`` or ``fuzzy_type2`` run: its
+    reference decisions and the tuned one evaluated with and without noise."""
+    import jax.numpy as jnp
+
+    from . import report
+    from .controllers import spec
+
+    a = run.args
+    s = spec(a.controller)
+    start = time.perf_counter()
+    labels = (*s.references, "tuned")
+    vectors = jnp.stack(
+        [jnp.asarray(v, x_tuned.dtype) for v in s.references.values()] + [x_tuned]
+    )
+
+    def columns(noise_seeds, seed):
+        obj = controller_objective(
+            a.controller, run.paths, a.duration, noise_seeds, seed, "mean", 0.9, a.dtype
+        )
+        costs = np.asarray(obj.jitted("batch_path_costs")(vectors))
+        return obj, dict(zip(labels, costs, strict=True))
+
+    plain_obj, columns_plain = columns(0, a.seed)
+    columns_noisy = {}
+    if a.eval_noise_seeds:
+        _, columns_noisy = columns(a.eval_noise_seeds, a.seed + EVAL_SEED_OFFSET)
+    tuned_params = objective.params(x_tuned)
+    vector = [float(v) for v in np.asarray(x_tuned, dtype=np.float64)]
+    record = {
+        "controller": a.controller,
+        "vector": vector,
+        "names": dict(zip(s.names, vector, strict=True)),
+        "units": s.units,
+        "cost": float(tuned_cost),
+        "pso_cost": float(pso_cost),
+        "objective": "robust" if a.noise_seeds else "plain",
+        "path_costs": dict(
+            zip(run.paths, map(float, columns_plain["tuned"]), strict=True)
+        ),
+        "noisy_path_costs": (
+            dict(zip(run.paths, map(float, columns_noisy["tuned"]), strict=True))
+            if columns_noisy
+            else None
+        ),
+        "params": report.to_json_tree(tuned_params),
+        "config": run.config,
+    }
+    out = run.out
+    report.write_json(out / "best.json", record)
+    report.write_history(out / "history.csv", rows)
+    report.plot_convergence(out / "convergence.png", rows)
+    trace = _trajectories(plain_obj)
+    report.plot_trajectories(
+        out / "trajectories.png",
+        run.paths,
+        np.asarray(plain_obj.paths.samples.position),
+        {
+            label: trace(objective.params(v))
+            for label, v in zip(labels, vectors, strict=True)
+        },
+    )
+    run.timings["report"] = time.perf_counter() - start
+    robust = (
+        f"robust cost over {a.noise_seeds} noise seeds ({a.robust_reduce})"
+        if a.noise_seeds
+        else "plain cost"
+    )
+    refs = ", ".join(s.references)
+    lines = [
+        f"# Tuning summary: {s.title} (--controller {a.controller})",
+        "",
+        f"Paths: {', '.join(run.paths)} ({a.duration:g} s each). PSO: {a.particles} "
+        f"particles x {a.iterations} iterations ({a.topology} best), {robust}; "
+        f"refinement: {a.refine_steps} {a.optimizer} steps; seed {a.seed}; {a.dtype}.",
+        "",
+        "Costs are eq. (3.1c), the RMS position error e_xy (m). Reference "
+        f"decisions (see tuning.controllers): {refs}; the swarm starts with them "
+        "as its first particles.",
+        "",
+        f"PSO best {pso_cost:.5f} m; after refinement {tuned_cost:.5f} m "
+        f"(gain {100 * (pso_cost - tuned_cost) / pso_cost:.2f} %).",
+        "",
+        report.cost_table(run.paths, columns_plain, "Without noise"),
+        "",
+    ]
+    if columns_noisy:
+        lines += [
+            report.cost_table(
+                run.paths,
+                columns_noisy,
+                f"With noise (U(-0.01, 0.01) m, mean over {a.eval_noise_seeds} seeds)",
+            ),
+            "",
+        ]
+    lines += [
+        f"Tuned decision ({s.units}): "
+        + ", ".join(f"{n} {v:.4g}" for n, v in record["names"].items()),
+        "",
+        "No .fis / .fll export: those formats hold neither a sliding-mode law nor "
+        "interval type-2 sets.",
+        "",
         "Wall time (s): "
         + ", ".join(f"{k} {v:.1f}" for k, v in run.timings.items())
         + ".",

@@ -1,0 +1,111 @@
+"""``python -m tuning --controller sliding_mode | fuzzy_type2``: small runs, bad
+combinations, and the decision <-> parameters mappings."""
+
+import csv
+import json
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from dynamics import controllers as dc
+from tuning import cli
+from tuning import controllers as tc
+
+# Small: 2 paths of 5 s, 8 particles, 2 iterations. The type-2 run skips refinement
+# and the noisy evaluation to keep its compile time down.
+SMALL = [
+    "--paths",
+    "straight,circular",
+    "--duration",
+    "5",
+    "--particles",
+    "8",
+    "--iterations",
+    "2",
+    "--no-progress",
+]
+EXTRA = {
+    "sliding_mode": ["--refine-steps", "2", "--eval-noise-seeds", "2"],
+    "fuzzy_type2": ["--refine-steps", "0", "--eval-noise-seeds", "0"],
+}
+
+
+@pytest.mark.parametrize("controller", ["sliding_mode", "fuzzy_type2"])
+def test_small_run(controller, tmp_path):
+    record = cli.run(
+        ["--controller", controller, *SMALL, *EXTRA[controller], "--out", str(tmp_path)]
+    )
+    for name in ("best.json", "history.csv", "summary.md", "convergence.png"):
+        assert (tmp_path / name).is_file() and (tmp_path / name).stat().st_size > 0
+    assert not (tmp_path / "tuned.fis").exists()
+    best = json.loads((tmp_path / "best.json").read_text())
+    spec = tc.spec(controller)
+    assert best["controller"] == controller
+    vector = np.array(best["vector"])
+    assert vector.shape == (len(spec.names),)
+    assert np.all(vector >= np.array(spec.lower)) and np.all(
+        vector <= np.array(spec.upper)
+    )
+    # The swarm starts at the default, so the tuned cost is never worse on the
+    # training objective.
+    plain = record["summary"]["plain"]
+    assert plain["tuned"].mean() <= plain["default"].mean() + 1e-7
+    assert best["cost"] == pytest.approx(plain["tuned"].mean(), rel=1e-4)
+    with open(tmp_path / "history.csv") as f:
+        stages = {row["stage"] for row in csv.DictReader(f)}
+    assert stages == {"pso", "refine"}
+    summary = (tmp_path / "summary.md").read_text()
+    assert "No .fis / .fll export" in summary and "| mean |" in summary
+
+
+def test_ga_refused(capsys, tmp_path):
+    code = cli.main(["--controller", "sliding_mode", "--ga", "--out", str(tmp_path)])
+    err = capsys.readouterr().err.strip()
+    assert code == 2
+    assert len(err.splitlines()) == 1 and "--ga" in err and "sliding_mode" in err
+
+
+def test_resume_checks_controller(tmp_path):
+    cli.run(["--controller", "sliding_mode", *SMALL, "--refine-steps", "0",
+             "--eval-noise-seeds", "0", "--out", str(tmp_path)])  # fmt: skip
+    with pytest.raises(cli.UsageError, match="--controller"):
+        cli.run([*SMALL, "--resume", "--out", str(tmp_path)])
+
+
+def test_smc_mapping_round_trips():
+    _, default = dc.make("sliding_mode")
+    decode = tc.SMCDecoder(default)
+    assert all(
+        bool(jnp.allclose(a, b))
+        for a, b in zip(
+            jax.tree.leaves(decode(jnp.zeros(7))), jax.tree.leaves(default), strict=True
+        )
+    )
+    x = jax.random.uniform(jax.random.key(0), (7,), minval=-1.0, maxval=1.0)
+    params = decode(x)
+    assert all(float(getattr(params, k)) > 0 for k in tc.SMC_NAMES)
+    np.testing.assert_allclose(tc.smc_vector(params), x, atol=1e-5)
+    # Outside the box: clipped to a tenth / ten times the default.
+    far = decode(jnp.full(7, 5.0))
+    np.testing.assert_allclose(float(far.k_along), 50.0, rtol=1e-5)
+
+
+def test_type2_mapping_round_trips():
+    _, published = dc.make("fuzzy_type2", footprint=0.1)
+    decode = tc.Type2Decoder(published)
+    x = jnp.asarray(tc.TYPE2_PUBLISHED_VECTOR, jnp.float32)
+    assert all(
+        bool(jnp.allclose(a, b, atol=1e-5))
+        for a, b in zip(
+            jax.tree.leaves(decode(x)), jax.tree.leaves(published), strict=True
+        )
+    )
+    y = tc.type2_project(
+        jnp.asarray([10.0, -20.0, 170.0, -90.0, -150.0, 30.0, 5.0, 60.0, 90.0, 80.0])
+    )
+    assert float(y[9]) == 50.0  # footprint clipped to 0.5
+    np.testing.assert_allclose(tc.type2_vector(decode(y)), y, atol=1e-4)
+    for f in decode(y).fuzzy.footprint.values():
+        assert float(f) == pytest.approx(0.5)
