@@ -20,6 +20,7 @@ The modules ``pso``, ``ga`` and ``refine`` hold the factories of the same name.
 """
 
 from . import checkpoint as checkpoint
+from . import controllers as controllers
 from . import ga as ga
 from . import objectives as objectives
 from . import pso as pso
