@@ -123,7 +123,11 @@ def entries(record: dict):
         ex.Entry(
             "type2_flc",
             "Interval type-2 FLC (published peaks, footprint 0.1)",
-            *dyn.controllers.make("fuzzy_type2", footprint=0.1),
+            # exhaustive type reduction: the same values as Karnik-Mendel, faster
+            # under vmap (no data-dependent loop)
+            *dyn.controllers.make(
+                "fuzzy_type2", footprint=0.1, type_reduction="exhaustive"
+            ),
         ),
     ]
     ga = record.get("ga")
