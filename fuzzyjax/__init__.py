@@ -44,3 +44,12 @@ from .variable import Term as Term
 from .variable import Variable as Variable
 
 __version__ = "0.1.0"
+
+
+def __getattr__(name):
+    # ``fj.plot`` on first use, so that ``import fuzzyjax`` does not import matplotlib
+    if name == "plot":
+        import importlib
+
+        return importlib.import_module(".plot", __name__)
+    raise AttributeError(f"module 'fuzzyjax' has no attribute {name!r}")

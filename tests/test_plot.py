@@ -22,6 +22,16 @@ def test_membership_plot_has_a_curve_per_term(tmp_path):
     assert (tmp_path / "m.png").stat().st_size > 10_000
 
 
+def test_plot_module_is_reachable_from_the_package():
+    assert fj.plot is plot
+    try:
+        fj.no_such_thing  # noqa: B018
+    except AttributeError as e:
+        assert "no_such_thing" in str(e)
+    else:
+        raise AssertionError("an unknown attribute must raise AttributeError")
+
+
 def test_control_surfaces_one_panel_per_output():
     system, params = fj.presets.paper_controller()
     fig = plot.plot_surfaces(system, params, samples=11)
