@@ -721,6 +721,52 @@ def _ga_strategy(population, genes, seed, dtype):
 # ------------------------------------------------------------------ outputs
 
 
+def _write_summary(
+    run: _Run, title, note, pso_cost, tuned_cost, columns_plain, columns_noisy, extra
+):
+    """``summary.md``: the run's setup, the cost tables and ``extra`` lines."""
+    from . import report
+
+    a = run.args
+    cost = (
+        f"robust cost over {a.noise_seeds} noise seeds ({a.robust_reduce})"
+        if a.noise_seeds
+        else "plain cost"
+    )
+    lines = [
+        title,
+        "",
+        f"Paths: {', '.join(run.paths)} ({a.duration:g} s each). PSO: {a.particles} "
+        f"particles x {a.iterations} iterations ({a.topology} best), {cost}; "
+        f"refinement: {a.refine_steps} {a.optimizer} steps; seed {a.seed}; {a.dtype}.",
+        "",
+        note,
+        "",
+        f"PSO best {pso_cost:.5f} m; after refinement {tuned_cost:.5f} m "
+        f"(gain {100 * (pso_cost - tuned_cost) / pso_cost:.2f} %).",
+        "",
+        report.cost_table(run.paths, columns_plain, "Without noise"),
+        "",
+    ]
+    if columns_noisy:
+        lines += [
+            report.cost_table(
+                run.paths,
+                columns_noisy,
+                f"With noise (U(-0.01, 0.01) m, mean over {a.eval_noise_seeds} seeds)",
+            ),
+            "",
+        ]
+    lines += [
+        *extra,
+        "Wall time (s): "
+        + ", ".join(f"{k} {v:.1f}" for k, v in run.timings.items())
+        + ".",
+        "",
+    ]
+    (run.out / "summary.md").write_text("\n".join(lines), encoding="utf-8")
+
+
 def write_outputs(run: _Run, objective, x_tuned, tuned_cost, pso_cost, rows, ga_res):
     """Evaluate the default, published and tuned controllers; write every output."""
     import jax.numpy as jnp
@@ -855,47 +901,26 @@ def write_outputs(run: _Run, objective, x_tuned, tuned_cost, pso_cost, rows, ga_
         )
         if cols
     }
-    lines = [
+    _write_summary(
+        run,
         "# Tuning summary",
-        "",
-        f"Paths: {', '.join(run.paths)} ({a.duration:g} s each). PSO: {a.particles} "
-        f"particles x {a.iterations} iterations ({a.topology} best), "
-        f"{'robust cost over ' + str(a.noise_seeds) + ' noise seeds (' + a.robust_reduce + ')' if a.noise_seeds else 'plain cost'}; "  # noqa: E501
-        f"refinement: {a.refine_steps} {a.optimizer} steps; seed {a.seed}; {a.dtype}.",
-        "",
         "Costs are eq. (3.1c), the RMS position error e_xy (m). Default: evenly "
         "spaced peaks; published: the paper's PSO optimum; tuned: this run.",
-        "",
-        f"PSO best {pso_cost:.5f} m; after refinement {tuned_cost:.5f} m "
-        f"(gain {100 * (pso_cost - tuned_cost) / pso_cost:.2f} %).",
-        "",
-        report.cost_table(run.paths, columns_plain, "Without noise"),
-        "",
-    ]
-    if columns_noisy:
-        lines += [
-            report.cost_table(
-                run.paths,
-                columns_noisy,
-                f"With noise (U(-0.01, 0.01) m, mean over {a.eval_noise_seeds} seeds)",
-            ),
+        pso_cost,
+        tuned_cost,
+        columns_plain,
+        columns_noisy,
+        [
+            "Tuned beats published on every path: "
+            + ", ".join(f"{k}: {'yes' if v else 'no'}" for k, v in beats.items())
+            + ".",
             "",
-        ]
-    lines += [
-        "Tuned beats published on every path: "
-        + ", ".join(f"{k}: {'yes' if v else 'no'}" for k, v in beats.items())
-        + ".",
-        "",
-        "Tuned vector (a0, a1, a2, a3, a4, b1, b2, b3, b4): "
-        + ", ".join(f"{v:.4g}" for v in record["vector"]),
-        "",
-        *ga_lines,
-        "Wall time (s): "
-        + ", ".join(f"{k} {v:.1f}" for k, v in run.timings.items())
-        + ".",
-        "",
-    ]
-    (out / "summary.md").write_text("\n".join(lines), encoding="utf-8")
+            "Tuned vector (a0, a1, a2, a3, a4, b1, b2, b3, b4): "
+            + ", ".join(f"{v:.4g}" for v in record["vector"]),
+            "",
+            *ga_lines,
+        ],
+    )
     record["summary"] = {"plain": columns_plain, "noisy": columns_noisy}
     return record
 
@@ -963,51 +988,25 @@ def write_controller_outputs(run: _Run, objective, x_tuned, tuned_cost, pso_cost
         },
     )
     run.timings["report"] = time.perf_counter() - start
-    robust = (
-        f"robust cost over {a.noise_seeds} noise seeds ({a.robust_reduce})"
-        if a.noise_seeds
-        else "plain cost"
-    )
-    refs = ", ".join(s.references)
-    lines = [
+    _write_summary(
+        run,
         f"# Tuning summary: {s.title} (--controller {a.controller})",
-        "",
-        f"Paths: {', '.join(run.paths)} ({a.duration:g} s each). PSO: {a.particles} "
-        f"particles x {a.iterations} iterations ({a.topology} best), {robust}; "
-        f"refinement: {a.refine_steps} {a.optimizer} steps; seed {a.seed}; {a.dtype}.",
-        "",
         "Costs are eq. (3.1c), the RMS position error e_xy (m). Reference "
-        f"decisions (see tuning.controllers): {refs}; the swarm starts with them "
-        "as its first particles.",
-        "",
-        f"PSO best {pso_cost:.5f} m; after refinement {tuned_cost:.5f} m "
-        f"(gain {100 * (pso_cost - tuned_cost) / pso_cost:.2f} %).",
-        "",
-        report.cost_table(run.paths, columns_plain, "Without noise"),
-        "",
-    ]
-    if columns_noisy:
-        lines += [
-            report.cost_table(
-                run.paths,
-                columns_noisy,
-                f"With noise (U(-0.01, 0.01) m, mean over {a.eval_noise_seeds} seeds)",
-            ),
+        f"decisions (see tuning.controllers): {', '.join(s.references)}; the swarm "
+        "starts with them as its first particles.",
+        pso_cost,
+        tuned_cost,
+        columns_plain,
+        columns_noisy,
+        [
+            f"Tuned decision ({s.units}): "
+            + ", ".join(f"{n} {v:.4g}" for n, v in record["names"].items()),
             "",
-        ]
-    lines += [
-        f"Tuned decision ({s.units}): "
-        + ", ".join(f"{n} {v:.4g}" for n, v in record["names"].items()),
-        "",
-        "No .fis / .fll export: those formats hold neither a sliding-mode law nor "
-        "interval type-2 sets.",
-        "",
-        "Wall time (s): "
-        + ", ".join(f"{k} {v:.1f}" for k, v in run.timings.items())
-        + ".",
-        "",
-    ]
-    (out / "summary.md").write_text("\n".join(lines), encoding="utf-8")
+            "No .fis / .fll export: those formats hold neither a sliding-mode law "
+            "nor interval type-2 sets.",
+            "",
+        ],
+    )
     record["summary"] = {"plain": columns_plain, "noisy": columns_noisy}
     return record
 
