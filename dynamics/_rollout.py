@@ -152,6 +152,17 @@ def _scan(
     )
 
 
+def _checked_scan(
+    controller, params, path, pose0, robot, noise, key, integrator, truncate, full
+):
+    """Check the arguments in Python (before tracing), then run the scan."""
+    robot = Robot() if robot is None else robot
+    _check(controller, path, pose0, robot, noise, key, integrator, truncate)
+    return _scan(
+        controller, params, path, pose0, robot, noise, key, integrator, truncate, full
+    )
+
+
 def rollout(
     controller,
     params,
@@ -194,9 +205,7 @@ def rollout(
         traj = jax.vmap(lambda p: dyn.rollout(controller, params, p))(paths)
         dyn.metrics(traj).rms          # one per path
     """
-    robot = Robot() if robot is None else robot
-    _check(controller, path, pose0, robot, noise, key, integrator, truncate)
-    return _scan(
+    return _checked_scan(
         controller, params, path, pose0, robot, noise, key, integrator, truncate, True
     )
 
@@ -231,8 +240,6 @@ def rollout_cost(
 
         costs = jax.jit(jax.vmap(jax.vmap(cost, (None, 0)), (0, None)))(vectors, paths)
     """
-    robot = Robot() if robot is None else robot
-    _check(controller, path, pose0, robot, noise, key, integrator, truncate)
-    return _scan(
+    return _checked_scan(
         controller, params, path, pose0, robot, noise, key, integrator, truncate, False
     )
