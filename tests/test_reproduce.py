@@ -91,7 +91,7 @@ def test_bad_options_are_refused_with_a_message(tmp_path, capsys):
     afile = tmp_path / "file"
     afile.write_text("x")
     assert reproduce.main(["--out", str(afile)]) == 2
-    assert "is a file" in capsys.readouterr().err
+    assert "not a folder" in capsys.readouterr().err
     bad = tmp_path / "best.json"
     bad.write_text(json.dumps({"vector": [1, 2]}))
     assert reproduce.main(["--tuned", str(bad), "--out", str(tmp_path / "o")]) == 2

@@ -151,7 +151,8 @@ def test_bad_options(capsys, tmp_path):
     code, err = _main(capsys, ["--paths", "straight,spiral", "--out", str(tmp_path)])
     assert code == 2 and "unknown path 'spiral'" in err and "Traceback" not in err
     code, err = _main(capsys, ["--particles", "0", "--out", str(tmp_path)])
-    assert code == 2 and "--particles must be at least 1" in err
+    assert code == 2 and "--particles: must be 1 to" in err
+    assert len(err.strip().splitlines()) == 1
     a_file = tmp_path / "file.txt"
     a_file.write_text("not a folder")
     code, err = _main(capsys, ["--out", str(a_file)])

@@ -37,6 +37,17 @@ from pathlib import Path
 
 import numpy as np
 
+from .options import (
+    SEED,
+    Parser,
+    UsageError,
+    folder,
+    guarded,
+    integer,
+    prepare_folder,
+    real,
+)
+
 DEFAULT_OUT = "runs/tuning"
 CHECKPOINT = "checkpoint.npz"
 # The options that change the result; a resumed run must have the same ones.
@@ -70,13 +81,17 @@ CONTROLLERS = ("fuzzy", "sliding_mode", "fuzzy_type2")
 EVAL_SEED_OFFSET = 7919  # evaluation noise seeds differ from the training ones
 
 
-class UsageError(Exception):
-    """A bad option, reported without a traceback."""
+GA_ELITISM = 2  # the GA's elite members; the population must be larger
+# Upper bounds of the sizes: beyond them a run does not fit in memory (or a day).
+MAX_POPULATION = 100_000
+MAX_STEPS = 1_000_000
+MAX_SEEDS = 4096
+MAX_DURATION = 3600.0
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The command line of ``python -m tuning``."""
-    p = argparse.ArgumentParser(
+    p = Parser(
         prog="python -m tuning",
         description=(
             "Tune the paper's fuzzy tracking controller: PSO over the nine "
@@ -103,9 +118,14 @@ def build_parser() -> argparse.ArgumentParser:
         help="comma-separated reference paths to tune on (straight, circular, "
         "triangular, lissajous)",
     )
-    a("--duration", type=float, default=30.0, help="length of every path (s)")
-    a("--particles", type=int, default=50, help="PSO swarm size")
-    a("--iterations", type=int, default=100, help="PSO iterations")
+    a(
+        "--duration",
+        type=real(0, MAX_DURATION, lo_open=True),
+        default=30.0,
+        help="length of every path (s)",
+    )
+    a("--particles", type=integer(1, MAX_POPULATION), default=50, help="PSO swarm size")
+    a("--iterations", type=integer(1, MAX_STEPS), default=100, help="PSO iterations")
     a(
         "--topology",
         choices=("global", "ring"),
@@ -114,13 +134,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     a(
         "--chunk",
-        type=int,
+        type=integer(1, MAX_STEPS),
         default=10,
         help="iterations per jitted chunk (progress and checkpoint after each)",
     )
     a(
         "--refine-steps",
-        type=int,
+        type=integer(0, MAX_STEPS),
         default=100,
         help="gradient refinement steps from the PSO best (0: none)",
     )
@@ -132,31 +152,41 @@ def build_parser() -> argparse.ArgumentParser:
     )
     a(
         "--learning-rate",
-        type=float,
+        type=real(0, lo_open=True),
         default=None,
         help="Adam step size in decision units (default 0.2 for the peaks in "
         "degrees / mm and the footprint in percent; 0.01 for the SMC's log10 gains)",
     )
-    a("--clip-norm", type=float, default=1e-2, help="gradient clipping (global norm)")
+    a(
+        "--clip-norm",
+        type=real(0, lo_open=True),
+        default=1e-2,
+        help="gradient clipping (global norm)",
+    )
     a(
         "--truncate",
-        type=int,
+        type=integer(0, MAX_STEPS),
         default=100,
         help="truncated back-propagation every N steps of the rollout (0: none)",
     )
     a("--ga", action="store_true", help="run the GA rule-base reduction after")
     a(
         "--ga-penalty",
-        type=float,
+        type=real(0),
         default=2e-3,
         help="GA fitness: cost added per active rule (m); at 2e-4 the GA rewrites "
         "consequents but keeps every rule",
     )
-    a("--ga-population", type=int, default=32, help="GA population size")
-    a("--ga-generations", type=int, default=20, help="GA generations")
+    a(
+        "--ga-population",
+        type=integer(GA_ELITISM + 1, MAX_POPULATION),
+        default=32,
+        help="GA population size",
+    )
+    a("--ga-generations", type=integer(0, MAX_STEPS), default=20, help="GA generations")
     a(
         "--noise-seeds",
-        type=int,
+        type=integer(0, MAX_SEEDS),
         default=0,
         help="robust tuning: noise seeds inside the cost (0: the plain cost)",
     )
@@ -168,18 +198,18 @@ def build_parser() -> argparse.ArgumentParser:
     )
     a(
         "--robust-quantile",
-        type=float,
+        type=real(0, 1, lo_open=True),
         default=0.9,
         help="the quantile of --robust-reduce quantile",
     )
     a(
         "--eval-noise-seeds",
-        type=int,
+        type=integer(0, MAX_SEEDS),
         default=16,
         help="noise seeds of the summary's noisy costs (other seeds than training)",
     )
-    a("--seed", type=int, default=0, help="random seed")
-    a("--out", default=DEFAULT_OUT, help="output folder")
+    a("--seed", type=SEED, default=0, help="random seed")
+    a("--out", type=folder, default=DEFAULT_OUT, help="output folder")
     a(
         "--dtype",
         choices=("float32", "float64"),
@@ -214,43 +244,13 @@ def _check(args) -> None:
         from .controllers import spec
 
         args.learning_rate = spec(args.controller).learning_rate
-    positive = (
-        ("--particles", args.particles),
-        ("--iterations", args.iterations),
-        ("--chunk", args.chunk),
-        ("--ga-population", args.ga_population),
-    )
-    for flag, value in positive:
-        if value < 1:
-            raise UsageError(f"{flag} must be at least 1, got {value}")
-    if args.ga_population < 2:
+    from dynamics.paths import DT
+
+    if args.duration < DT:
         raise UsageError(
-            f"--ga-population must be at least 2, got {args.ga_population}"
+            f"--duration {args.duration:g} is shorter than one step (dt = {DT:g} s)"
         )
-    for flag, value in (
-        ("--refine-steps", args.refine_steps),
-        ("--truncate", args.truncate),
-        ("--noise-seeds", args.noise_seeds),
-        ("--eval-noise-seeds", args.eval_noise_seeds),
-        ("--ga-generations", args.ga_generations),
-    ):
-        if value < 0:
-            raise UsageError(f"{flag} must be 0 or more, got {value}")
-    if not (np.isfinite(args.duration) and args.duration > 0):
-        raise UsageError(f"--duration must be positive, got {args.duration}")
-    if not args.learning_rate > 0:
-        raise UsageError(f"--learning-rate must be positive, got {args.learning_rate}")
-    if not args.clip_norm > 0:
-        raise UsageError(f"--clip-norm must be positive, got {args.clip_norm}")
-    if not args.ga_penalty >= 0:
-        raise UsageError(f"--ga-penalty must be 0 or more, got {args.ga_penalty}")
-    if not 0 < args.robust_quantile <= 1:
-        raise UsageError(
-            f"--robust-quantile must be in (0, 1], got {args.robust_quantile}"
-        )
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {out} exists and is not a folder")
+    out = prepare_folder(args.out)
     if args.resume and not (out / CHECKPOINT).is_file():
         raise UsageError(f"--resume: there is no checkpoint at {out / CHECKPOINT}")
 
@@ -715,7 +715,7 @@ class _Bits:
 def _ga_strategy(population, genes, seed, dtype):
     from . import ga
 
-    return ga.ga(population, genes, seed=seed.bits, dtype=dtype)
+    return ga.ga(population, genes, elitism=GA_ELITISM, seed=seed.bits, dtype=dtype)
 
 
 # ------------------------------------------------------------------ outputs
@@ -1011,6 +1011,19 @@ def write_controller_outputs(run: _Run, objective, x_tuned, tuned_cost, pso_cost
     return record
 
 
+def parse(argv=None) -> argparse.Namespace:
+    """Parse and check ``argv``: every option of ``python -m tuning``, alone and
+    together, before any work (the output folder is created and tried).
+
+    Raises:
+        SystemExit: (status 2, one line on stderr) for a malformed option.
+        UsageError: for options that do not go together.
+    """
+    args = build_parser().parse_args(argv)
+    _check(args)
+    return args
+
+
 def run(argv=None, on_checkpoint=None) -> dict:
     """Parse ``argv`` and run; raises ``UsageError`` or ``CheckpointError``.
 
@@ -1022,29 +1035,27 @@ def run(argv=None, on_checkpoint=None) -> dict:
     Returns:
         The content of ``best.json`` plus the summary's cost columns.
     """
-    args = build_parser().parse_args(argv)
-    _check(args)
+    args = parse(argv)
     if args.dtype == "float64":
         import jax
 
         jax.config.update("jax_enable_x64", True)
-    Path(args.out).mkdir(parents=True, exist_ok=True)
     return _Run(args, on_checkpoint)()
 
 
 def main(argv=None) -> int:
-    """The entry point: run, printing a one-line message for a bad option.
+    """The entry point: run, printing one line for a bad option.
 
     Returns:
-        The exit status: 0 on success, 2 for a bad option or checkpoint.
+        The exit status: 0 on success, 2 for a bad option or checkpoint, or an
+        output that cannot be written.
     """
     from .checkpoint import CheckpointError
 
-    try:
+    def command():
         record = run(argv)
-    except (UsageError, CheckpointError) as e:
-        print(f"python -m tuning: error: {e}", file=sys.stderr)
-        return 2
-    out = Path(build_parser().parse_args(argv).out)
-    print(f"tuned cost {record['cost']:.5f} m; results in {out}")
-    return 0
+        out = Path(build_parser().parse_args(argv).out)
+        print(f"tuned cost {record['cost']:.5f} m; results in {out}")
+        return 0
+
+    return guarded("python -m tuning", command, (CheckpointError,))

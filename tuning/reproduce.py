@@ -25,6 +25,17 @@ from pathlib import Path
 
 import numpy as np
 
+from .options import (
+    FLOAT32_MAX,
+    SEED,
+    Parser,
+    UsageError,
+    folder,
+    guarded,
+    integer,
+    prepare_folder,
+)
+
 QUICK_TUNING = [
     "--particles", "16", "--iterations", "4", "--chunk", "2", "--refine-steps", "3",
     "--ga-population", "6", "--ga-generations", "2", "--eval-noise-seeds", "2",
@@ -32,55 +43,127 @@ QUICK_TUNING = [
 ]  # fmt: skip
 
 
+MAX_SEEDS = 4096  # the Monte Carlo is one vmapped call per controller
+
+
 def build_parser():
-    p = argparse.ArgumentParser(
+    p = Parser(
         prog="python -m tuning.reproduce",
         description="Reproduce the paper's Tables IV-VI and figures, ours beside "
         "the paper's numbers.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
-    p.add_argument("--out", default="results", help="output folder")
+    p.add_argument("--out", type=folder, default="results", help="output folder")
     p.add_argument(
         "--tuned",
         default=None,
         help="a best.json written by python -m tuning, instead of tuning here",
     )
-    p.add_argument("--seeds", type=int, default=256, help="noise Monte Carlo seeds")
-    p.add_argument("--seed", type=int, default=0, help="random seed")
+    p.add_argument(
+        "--seeds",
+        type=integer(1, MAX_SEEDS),
+        default=256,
+        help="noise Monte Carlo seeds",
+    )
+    p.add_argument("--seed", type=SEED, default=0, help="random seed")
     p.add_argument("--quick", action="store_true", help="a small run (for tests)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     return p
 
 
-class UsageError(Exception):
-    """A bad option, reported without a traceback."""
+def parse(argv=None) -> argparse.Namespace:
+    """Parse and check ``argv`` before any work: the output folder is created and
+    tried, and ``--tuned`` is read and checked (``tuned_record``).
 
-
-def _check(args):
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {out} is a file, not a folder")
-    if args.seeds < 1:
-        raise UsageError(f"--seeds must be at least 1, got {args.seeds}")
+    Raises:
+        SystemExit: (status 2, one line on stderr) for a malformed option.
+        UsageError: for a ``--tuned`` file that is not a valid best.json.
+    """
+    args = build_parser().parse_args(argv)
     if args.tuned is not None:
-        path = Path(args.tuned)
-        if not path.is_file():
-            raise UsageError(f"--tuned {path}: no such file")
-        try:
-            record = json.loads(path.read_text())
-            vector = record["vector"]
-        except (ValueError, KeyError, TypeError) as e:
+        args.record = tuned_record(args.tuned)
+    prepare_folder(args.out)
+    return args
+
+
+def _number(record, key, where):
+    value = record[key]
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise UsageError(f"{where}: {key!r} must be a number, got {value!r}")
+    if not (abs(value) <= FLOAT32_MAX):  # refuses NaN, inf and huge integers
+        raise UsageError(f"{where}: {key!r} must be finite, got {value!r}")
+    return float(value)
+
+
+def tuned_record(path) -> dict:
+    """Read and check a ``best.json`` of ``python -m tuning`` (the paper's FLC).
+
+    Checked: a JSON object whose ``vector`` is the paper's nine numbers, finite,
+    inside the bounds and in the partitions' order; ``cost`` and ``pso_cost``
+    numbers where present; a ``ga`` record, where present, whose chromosome
+    is a list of 0/1 of the candidates' length keeping at least one rule.
+
+    Raises:
+        UsageError: naming the file and the offending field.
+    """
+    from . import objectives, rulebase
+
+    where = f"--tuned {path}"
+    try:
+        record = json.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise UsageError(f"{where}: no such file") from None
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as e:
+        raise UsageError(f"{where}: not a readable JSON file ({e})") from None
+    if not isinstance(record, dict) or not isinstance(record.get("vector"), list):
+        raise UsageError(f"{where}: not a best.json with a 'vector' list")
+    vector = record["vector"]
+    if len(vector) != 9:
+        raise UsageError(f"{where}: 'vector' needs 9 numbers, got {len(vector)}")
+    values = np.array([_number({"vector": v}, "vector", where) for v in vector])
+    lower, upper = np.array(objectives.PAPER_LOWER), np.array(objectives.PAPER_UPPER)
+    if np.any(values < lower) or np.any(values > upper):
+        raise UsageError(
+            f"{where}: 'vector' outside the bounds (e_theta peaks in [-180, 180] "
+            "deg, e_d peaks in [0, 100] mm)"
+        )
+    heading, distance = values[[4, 3, 0, 1, 2]], values[5:]
+    if np.any(np.diff(heading) < 0) or np.any(np.diff(distance) < 0):
+        raise UsageError(
+            f"{where}: 'vector' peaks out of order (a4 <= a3 <= a0 <= a1 <= a2, "
+            "b1 <= b2 <= b3 <= b4)"
+        )
+    record = {**record, "vector": values.tolist()}
+    for key in ("cost", "pso_cost"):
+        if key in record:
+            record[key] = _number(record, key, where)
+    ga = record.get("ga")
+    if ga:
+        if not isinstance(ga, dict) or not isinstance(ga.get("chromosome"), list):
+            raise UsageError(f"{where}: 'ga' must hold a 'chromosome' list")
+        import fuzzyjax as fj
+
+        cands = rulebase.candidates(fj.presets.paper_system())
+        bits = ga["chromosome"]
+        if len(bits) != cands.num_genes or any(
+            isinstance(b, bool) or b not in (0, 1) for b in bits
+        ):
             raise UsageError(
-                f"--tuned {path}: not a best.json with a 'vector' ({e})"
-            ) from None
-        if len(vector) != 9:
-            raise UsageError(f"--tuned {path}: 'vector' needs 9 numbers")
+                f"{where}: 'ga' chromosome must be {cands.num_genes} bits (0 or 1)"
+            )
+        if not cands.num_active(np.asarray(bits, bool)):
+            raise UsageError(f"{where}: 'ga' chromosome removes every rule")
+        for key in ("rules_before", "rules_after", "cost_before", "cost_after"):
+            if key not in ga:
+                raise UsageError(f"{where}: 'ga' has no {key!r}")
+            _number(ga, key, f"{where} 'ga'")
+    return record
 
 
 def tune(args, out: Path) -> dict:
-    """Run the tuning script's pipeline (or load ``--tuned``); returns best.json."""
+    """Run the tuning script's pipeline (or take ``--tuned``); returns best.json."""
     if args.tuned is not None:
-        return json.loads(Path(args.tuned).read_text())
+        return args.record
     from . import cli
 
     argv = ["--out", str(out / "tuning"), "--ga", "--seed", str(args.seed)]
@@ -150,10 +233,8 @@ def _progress(items, desc, disable):
 
 def run(argv=None) -> dict:
     """Parse ``argv``, run the reproduction, write every output; returns results."""
-    args = build_parser().parse_args(argv)
-    _check(args)
+    args = parse(argv)
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     seeds = min(args.seeds, 8) if args.quick else args.seeds
     timings = {}
 
@@ -340,17 +421,19 @@ def _spread(values) -> dict:
 
 
 def main(argv=None) -> int:
-    try:
+    """The entry point; exit status 0, or 2 with one line for bad input."""
+    from .checkpoint import CheckpointError
+
+    def command():
         results = run(argv)
-    except UsageError as e:
-        print(f"python -m tuning.reproduce: {e}", file=sys.stderr)
-        return 2
-    out = build_parser().parse_args(argv).out
-    print(
-        f"wrote {out}/tables.md, results.json, table_v.csv, table_vi.csv and "
-        f"{len(FIGURES)} figures ({sum(results['timings_s'].values()):.0f} s)"
-    )
-    return 0
+        out = build_parser().parse_args(argv).out
+        print(
+            f"wrote {out}/tables.md, results.json, table_v.csv, table_vi.csv and "
+            f"{len(FIGURES)} figures ({sum(results['timings_s'].values()):.0f} s)"
+        )
+        return 0
+
+    return guarded("python -m tuning.reproduce", command, (CheckpointError,))
 
 
 if __name__ == "__main__":
