@@ -28,12 +28,12 @@ def plot_variable(variable, term_params: dict, ax=None, samples: int = 721):
     for t in variable.terms:
         if t.shape not in ("constant", "linear"):
             mu = np.asarray(membership(t.shape, z, np.asarray(term_params[t.name])))
-            (line,) = ax.plot(z, mu, label=t.name)
+            (line,) = ax.plot(z, mu, label=t.label)
             peak = z[np.argmax(mu)]
-            ax.annotate(t.name, (peak, 1.02), ha="center", color=line.get_color())
+            ax.annotate(t.label, (peak, 1.02), ha="center", color=line.get_color())
     ax.set_xlim(*variable.universe)
     ax.set_ylim(-0.02, 1.12)
-    ax.set_xlabel(variable.name)
+    ax.set_xlabel(variable.label)
     ax.set_ylabel("membership")
     return ax
 
@@ -94,9 +94,9 @@ def plot_surface(
         ax = fig.add_subplot(projection="3d")
     A, B = np.meshgrid(gi, gj, indexing="ij")
     ax.plot_surface(A, B, Y, cmap="viridis", linewidth=0, antialiased=True)
-    ax.set_xlabel(vi.name)
-    ax.set_ylabel(vj.name)
-    ax.set_zlabel(system.outputs[o].name)
+    ax.set_xlabel(vi.label)
+    ax.set_ylabel(vj.label)
+    ax.set_zlabel(system.outputs[o].label)
     return ax
 
 

@@ -13,6 +13,8 @@ the e_d peaks of SD, MD, LD, VLD (ZD stays at 0).
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import jax.numpy as jnp
 import numpy as np
 
@@ -119,12 +121,20 @@ def paper_system() -> FuzzySystem:
     a0, a1, a2, a3, a4, b1, b2, b3, b4 = DEFAULT_VECTOR  # plain numbers: jit-safe
     distance, heading = (0.0, b1, b2, b3, b4), (a4, a3, a0, a1, a2)
     inputs = (
-        strong_partition("e_d", (0.0, 100.0), DISTANCE_TERMS, distance),
-        strong_partition("e_theta", (-180.0, 180.0), HEADING_TERMS, heading),
+        replace(
+            strong_partition("e_d", (0.0, 100.0), DISTANCE_TERMS, distance), unit="mm"
+        ),
+        replace(
+            strong_partition("e_theta", (-180.0, 180.0), HEADING_TERMS, heading),
+            unit="deg",
+        ),
     )
     outputs = (
-        _evenly_spaced("V", (0.0, 20.0), SPEED_TERMS, 5.0),
-        _evenly_spaced("omega", (-180.0, 180.0), YAW_RATE_TERMS, 90.0),
+        replace(_evenly_spaced("V", (0.0, 20.0), SPEED_TERMS, 5.0), unit="cm/s"),
+        replace(
+            _evenly_spaced("omega", (-180.0, 180.0), YAW_RATE_TERMS, 90.0),
+            unit="deg/s",
+        ),
     )
     rules = rules_from_table(
         ("e_d", "e_theta"), ("V", "omega"), paper_rule_table(), connective="and"

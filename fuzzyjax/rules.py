@@ -65,58 +65,136 @@ class Rule:
 
     def __str__(self) -> str:
         clauses = f" {self.connective} ".join(
-            f"{v} is {'not ' if n else ''}{t}" for v, t, n in self.antecedent
+            f"{quote(v)} is {'not ' if n else ''}{quote(t)}"
+            for v, t, n in self.antecedent
         )
-        outputs = " and ".join(f"{v} is {t}" for v, t in self.consequent)
-        weight = "" if self.weight == 1.0 else f" with {self.weight:g}"
+        outputs = " and ".join(f"{quote(v)} is {quote(t)}" for v, t in self.consequent)
+        weight = "" if self.weight == 1.0 else f" with {self.weight!r}"
         return f"if {clauses} then {outputs}{weight}"
 
 
-_CLAUSE = re.compile(r"^\(?\s*(\w+)\s+is\s+(not\s+)?(\w+)\s*\)?$", re.IGNORECASE)
+KEYWORDS = ("if", "then", "is", "not", "and", "or", "with")
+_BARE = re.compile(r"[^\s()'\"]+")
+_TOKEN = re.compile(
+    r"""\s*(?:(\()|(\))|'((?:[^']|'')*)'|"((?:[^"]|"")*)"|([^\s()'"]+))"""
+)
+
+
+def quote(name: str) -> str:
+    """``name`` as rule text: bare when it is one word that is not a keyword, else in
+    single quotes with any quote inside doubled (``'far left'``, ``'it''s'``)."""
+    if _BARE.fullmatch(name) and name.lower() not in KEYWORDS:
+        return name
+    return "'" + name.replace("'", "''") + "'"
+
+
+def _tokens(source: str):
+    """``(kind, text)`` pairs: ``"("``, ``")"``, ``"word"`` (bare, may be a keyword)
+    or ``"name"`` (quoted)."""
+    out, pos = [], 0
+    while pos < len(source):
+        if source[pos:].strip() == "":
+            break
+        m = _TOKEN.match(source, pos)
+        if not m:
+            raise ValueError(
+                f"rule {source!r}: unbalanced quote at character {pos + 1}"
+            )
+        pos = m.end()
+        if m.group(1):
+            out.append(("(", "("))
+        elif m.group(2):
+            out.append((")", ")"))
+        elif m.group(3) is not None:
+            out.append(("name", m.group(3).replace("''", "'")))
+        elif m.group(4) is not None:
+            out.append(("name", m.group(4).replace('""', '"')))
+        else:
+            out.append(("word", m.group(5)))
+    return out
+
+
+def _is(token, keyword):
+    return token[0] == "word" and token[1].lower() == keyword
+
+
+def _clauses(source, tokens, allow_not, what):
+    """Split ``tokens`` at connectives; each clause is ``name is [not] name``."""
+    depth = 0
+    for kind, _ in tokens:
+        depth += {"(": 1, ")": -1}.get(kind, 0)
+        if depth < 0:
+            break
+    if depth != 0:
+        raise ValueError(f"rule {source!r}: unbalanced parentheses in the {what}")
+    tokens = [t for t in tokens if t[0] not in "()"]
+    clauses, joins, current = [], [], []
+    for t in tokens:
+        if _is(t, "and") or _is(t, "or"):
+            joins.append(t[1].lower())
+            clauses.append(current)
+            current = []
+        else:
+            current.append(t)
+    clauses.append(current)
+    out = []
+    for clause in clauses:
+        text = " ".join(quote(x) if k == "name" else x for k, x in clause)
+        negated = len(clause) == 4 and _is(clause[2], "not")
+        names = (clause[0], clause[-1]) if clause else ()
+        if (
+            len(clause) != (4 if negated else 3)
+            or not _is(clause[1], "is")
+            or (negated and not allow_not)
+            or any(k == "word" and x.lower() in KEYWORDS for k, x in names)
+        ):
+            noun = "clause" if allow_not else "consequent"
+            raise ValueError(f"rule {source!r}: cannot read {noun} {text!r}")
+        out.append((clause[0][1], clause[-1][1], negated))
+    return out, set(joins)
 
 
 def parse_rule(text: str) -> Rule:
     """Parse ``if A is X [and|or B is [not] Y ...] then C is Z [and ...] [with w]``.
 
-    Keywords are case-insensitive; clauses may be wrapped in parentheses. One rule uses
-    one connective throughout (as MATLAB's rules do).
+    Keywords (``if then is not and or with``) are case-insensitive; clauses may be
+    wrapped in parentheses. One rule uses one connective throughout (as MATLAB's rules
+    do). A name that is not one bare word, or that is a keyword, is quoted in single or
+    double quotes, a quote inside doubled: ``if 'far left' is "Neg.Big" then ...``
+    (``quote`` writes names so; ``str(rule)`` parses back to the rule).
 
     Raises:
         ValueError: naming the rule text and what could not be read.
     """
-    source = " ".join(str(text).split())
-    match = re.match(
-        r"^if\s+(.+?)\s+then\s+(.+?)(?:\s+with\s+(\S+))?$", source, re.IGNORECASE
-    )
-    if not match:
+    source = str(text).strip()  # (whitespace inside quoted names is kept)
+    tokens = _tokens(source)
+    then = [k for k, t in enumerate(tokens) if _is(t, "then")]
+    if not tokens or not _is(tokens[0], "if") or len(then) != 1:
         raise ValueError(f"rule {source!r}: expected 'if ... then ... [with w]'")
-    premise, conclusion, weight = match.groups()
-    words = re.split(r"\s+(and|or)\s+", premise, flags=re.IGNORECASE)
-    clauses, joins = words[::2], {w.lower() for w in words[1::2]}
+    premise, conclusion = tokens[1 : then[0]], tokens[then[0] + 1 :]
+    weight = 1.0
+    if len(conclusion) >= 2 and _is(conclusion[-2], "with"):
+        word = conclusion[-1][1]
+        try:
+            weight = float(word) if re.fullmatch(r"[0-9eE.+-]+", word) else None
+        except ValueError:
+            weight = None
+        if weight is None:
+            raise ValueError(f"rule {source!r}: weight {word!r} is not a number")
+        conclusion = conclusion[:-2]
+    antecedent, joins = _clauses(source, premise, True, "premise")
     if len(joins) > 1:
         raise ValueError(
             f"rule {source!r}: mixes 'and' and 'or'; split it into several rules"
         )
-    antecedent = []
-    for clause in clauses:
-        m = _CLAUSE.match(clause.strip())
-        if not m:
-            raise ValueError(f"rule {source!r}: cannot read clause {clause!r}")
-        antecedent.append((m.group(1), m.group(3), m.group(2) is not None))
-    consequent = []
-    for clause in re.split(r"\s+and\s+", conclusion, flags=re.IGNORECASE):
-        m = _CLAUSE.match(clause.strip())
-        if not m or m.group(2):
-            raise ValueError(f"rule {source!r}: cannot read consequent {clause!r}")
-        consequent.append((m.group(1), m.group(3)))
-    try:
-        w = 1.0 if weight is None else float(weight)
-    except ValueError:
-        raise ValueError(
-            f"rule {source!r}: weight {weight!r} is not a number"
-        ) from None
+    consequent, c_joins = _clauses(source, conclusion, False, "consequent")
+    if c_joins - {"and"}:
+        raise ValueError(f"rule {source!r}: consequents are joined by 'and' only")
     return Rule(
-        tuple(antecedent), tuple(consequent), joins.pop() if joins else "and", w
+        tuple(antecedent),
+        tuple((v, t) for v, t, _ in consequent),
+        joins.pop() if joins else "and",
+        weight,
     )
 
 
@@ -129,8 +207,9 @@ def rules_from_table(
         input_names: the input variables, in column order.
         output_names: the output variables, in column order after the inputs.
         rows: sequences of ``len(input_names) + len(output_names)`` entries. An input
-            entry is a term name, ``"not NAME"`` for its negation, or ``None`` for
-            don't care; an output entry is a term name or ``None`` for no consequent.
+            entry is a term name (any string), ``("not", NAME)`` or the text
+            ``"not NAME"`` for its negation, or ``None`` for don't care; an output
+            entry is a term name or ``None`` for no consequent.
         weights: optional weight per row.
         connective: ``"and"`` or ``"or"`` for every row.
     """
@@ -147,11 +226,14 @@ def rules_from_table(
         for name, entry in zip(input_names, row[: len(input_names)], strict=True):
             if entry is None:
                 continue
-            parts = str(entry).split()
-            negated = len(parts) == 2 and parts[0].lower() == "not"
-            if len(parts) != (2 if negated else 1):
-                raise ValueError(f"rule table row {i}: cannot read {entry!r}")
-            antecedent.append((name, parts[-1], negated))
+            if isinstance(entry, tuple):
+                if len(entry) != 2 or str(entry[0]).lower() != "not":
+                    raise ValueError(f"rule table row {i}: cannot read {entry!r}")
+                antecedent.append((name, str(entry[1]), True))
+                continue
+            entry = str(entry)
+            negated = entry[:4].lower() == "not " and entry[4:].strip() != ""
+            antecedent.append((name, entry[4:].strip() if negated else entry, negated))
         consequent = [
             (name, entry)
             for name, entry in zip(output_names, row[len(input_names) :], strict=True)

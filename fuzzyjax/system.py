@@ -96,10 +96,17 @@ class FuzzySystem:
         )
         if not self.inputs or not self.outputs:
             raise ValueError("a system needs at least one input and one output")
-        names = [v.name for v in self.inputs + self.outputs]
-        repeated = sorted({n for n in names if names.count(n) > 1})
-        if repeated:
-            raise ValueError(f"variable name {repeated[0]!r} is used twice")
+        for label, variables in (("input", self.inputs), ("output", self.outputs)):
+            seen = set()
+            for v in variables:
+                if not isinstance(v, Variable):
+                    raise ValueError(f"{label} {v!r} is not a fuzzyjax Variable")
+                if v.name in seen:
+                    raise ValueError(
+                        f"{label} name {v.name!r} is used twice (an input and an "
+                        "output may share a name; two inputs or two outputs may not)"
+                    )
+                seen.add(v.name)
         if not self.rules:
             raise ValueError("a system needs at least one rule")
         if self.kind not in ("mamdani", "sugeno"):
@@ -192,7 +199,7 @@ class FuzzySystem:
                 if var not in inputs:
                     raise ValueError(
                         f"rule {r + 1} ({rule}): no input variable {var!r} "
-                        f"(inputs: {', '.join(inputs)})"
+                        f"(inputs: {', '.join(map(repr, inputs))})"
                     )
                 i = inputs[var]
                 antecedent[r, i] = self._term_index(r, rule, self.inputs[i], term)
@@ -212,12 +219,10 @@ class FuzzySystem:
 
     @staticmethod
     def _term_index(r, rule, variable, term):
-        if term not in variable.term_names:
-            raise ValueError(
-                f"rule {r + 1} ({rule}): variable {variable.name!r} has no term "
-                f"{term!r} (terms: {', '.join(variable.term_names)})"
-            )
-        return variable.term_index(term)
+        try:
+            return variable.term_index(term)
+        except ValueError as e:
+            raise ValueError(f"rule {r + 1} ({rule}): {e}") from None
 
     # ----------------------------------------------------------------- parameters
     def init_params(self, dtype=None) -> Params:

@@ -4,6 +4,12 @@ These objects are static structure: frozen, hashable and compared by value, so t
 system built from them can be a static argument of ``jax.jit``. The numbers a term is
 built with are its *initial* parameters; what an optimiser changes lives in the
 parameter pytree (see ``fuzzyjax.system``).
+
+Names are labels, not identifiers: any string (``"far left"``, ``"Neg.Big"``,
+``"-200"``, ``"média"``). A term's ``name`` is its key in the parameter pytree and in
+rules, so it is unique within its variable; its ``label`` (by default the name) is what
+files and plots show, and two terms of one variable may share a label, as MATLAB allows.
+``unique_names`` derives the keys the file readers give such terms.
 """
 
 from __future__ import annotations
@@ -16,15 +22,26 @@ from .membership import SHAPES, SUGENO_SHAPES
 
 @dataclass(frozen=True)
 class Term:
-    """A linguistic term: ``Term("ZD", "triangle", (-10.0, 0.0, 10.0))``."""
+    """A linguistic term: ``Term("ZD", "triangle", (-10.0, 0.0, 10.0))``.
+
+    ``label`` is the name files and plots show (default: ``name``); see the module
+    docstring.
+    """
 
     name: str
     shape: str
     parameters: tuple[float, ...]
+    label: str | None = None
 
     def __post_init__(self):
-        if not isinstance(self.name, str) or not self.name.isidentifier():
-            raise ValueError(f"term name {self.name!r} must be an identifier")
+        if not isinstance(self.name, str):
+            raise ValueError(f"term name {self.name!r} must be a string")
+        if self.label is None:
+            object.__setattr__(self, "label", self.name)
+        elif not isinstance(self.label, str):
+            raise ValueError(
+                f"term {self.name!r}: label {self.label!r} is not a string"
+            )
         object.__setattr__(self, "parameters", tuple(float(p) for p in self.parameters))
         if self.shape in SHAPES:
             spec = SHAPES[self.shape]
@@ -60,15 +77,24 @@ class Term:
 
 @dataclass(frozen=True)
 class Variable:
-    """A linguistic variable with a universe ``(lo, hi)`` and its terms."""
+    """A linguistic variable with a universe ``(lo, hi)`` and its terms.
+
+    ``unit`` (e.g. ``"mm"``) is shown in plot labels; ``.fis`` and ``.fll`` have no
+    place for it, so the files do not carry it.
+    """
 
     name: str
     universe: tuple[float, float]
     terms: tuple[Term, ...]
+    unit: str = ""
 
     def __post_init__(self):
-        if not isinstance(self.name, str) or not self.name.isidentifier():
-            raise ValueError(f"variable name {self.name!r} must be an identifier")
+        if not isinstance(self.name, str):
+            raise ValueError(f"variable name {self.name!r} must be a string")
+        if not isinstance(self.unit, str):
+            raise ValueError(
+                f"variable {self.name!r}: unit {self.unit!r} is not a string"
+            )
         if len(self.universe) != 2:
             raise ValueError(f"variable {self.name!r}: universe must be (lo, hi)")
         lo, hi = (float(u) for u in self.universe)
@@ -80,25 +106,62 @@ class Variable:
         object.__setattr__(self, "terms", tuple(self.terms))
         if not self.terms:
             raise ValueError(f"variable {self.name!r} has no terms")
-        names = [t.name for t in self.terms]
-        duplicated = sorted({n for n in names if names.count(n) > 1})
-        if duplicated:
-            raise ValueError(f"variable {self.name!r}: duplicate terms {duplicated}")
+        for t in self.terms:
+            if not isinstance(t, Term):
+                raise ValueError(f"variable {self.name!r}: {t!r} is not a Term")
+        seen = set()
+        for t in self.terms:
+            if t.name in seen:
+                raise ValueError(
+                    f"variable {self.name!r}: duplicate terms [{t.name!r}] (names "
+                    "are keys: give such terms distinct names and the same label)"
+                )
+            seen.add(t.name)
 
     @property
     def term_names(self) -> tuple[str, ...]:
         return tuple(t.name for t in self.terms)
 
+    @property
+    def label(self) -> str:
+        """The variable's name with its unit, for plot axes: ``"e_d (mm)"``."""
+        return f"{self.name} ({self.unit})" if self.unit else self.name
+
     def term_index(self, name: str) -> int:
-        """Position of a term, with an error that names the variable and the choices."""
-        try:
-            return self.term_names.index(name)
-        except ValueError:
-            raise ValueError(
-                f"variable {self.name!r} has no term {name!r} "
-                f"(terms: {', '.join(self.term_names)})"
-            ) from None
+        """Position of the term named ``name`` (or, failing that, of the one term
+        labelled ``name``), with an error that names the variable and the choices."""
+        names = self.term_names
+        if name in names:
+            return names.index(name)
+        labelled = [k for k, t in enumerate(self.terms) if t.label == name]
+        if len(labelled) == 1:
+            return labelled[0]
+        raise ValueError(
+            f"variable {self.name!r} has no term {name!r} "
+            f"(terms: {', '.join(repr(n) for n in names)})"
+        )
 
     @property
     def midpoint(self) -> float:
         return 0.5 * (self.universe[0] + self.universe[1])
+
+
+def unique_names(labels) -> tuple[str, ...]:
+    """Keys for terms labelled ``labels``: each label itself where it is the first of
+    its kind, else ``"label (k)"`` with ``k`` the term's 1-based position (then
+    ``"label (k) (k)"`` ... until unused). The readers name duplicated terms so.
+    """
+    labels = [str(x) for x in labels]
+    taken = set()
+    first = set()
+    out = []
+    for k, label in enumerate(labels, start=1):
+        key = label
+        if label in first or label in taken:
+            key = f"{label} ({k})"
+            while key in taken or key in labels[k:]:
+                key = f"{key} ({k})"
+        first.add(label)
+        taken.add(key)
+        out.append(key)
+    return tuple(out)

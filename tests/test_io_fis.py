@@ -4,6 +4,7 @@ formats brought in, checked against MATLAB's closed-form definitions."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import jax
 import jax.numpy as jnp
@@ -167,10 +168,16 @@ def same_params(a, b) -> bool:
     )
 
 
+def without_units(system):
+    """``system`` with every variable's unit dropped (neither format stores units)."""
+    strip = lambda vs: tuple(replace(v, unit="") for v in vs)  # noqa: E731
+    return replace(system, inputs=strip(system.inputs), outputs=strip(system.outputs))
+
+
 def assert_round_trip(system, params, loaded):
     """``loaded`` is ``system`` with the values of ``params``, exactly."""
     system2, params2 = loaded
-    assert system2 == bake(system, params, "test")
+    assert system2 == without_units(bake(system, params, "test"))
     assert same_params(params2, bake(system, params, "test").init_params())
 
 
@@ -183,7 +190,9 @@ def test_paper_controller_round_trip(tmp_path, optimised):
     loaded = load_fis(path)
     assert_round_trip(system, params, loaded)
     if not optimised:
-        assert loaded[0] == system  # same system, same params: same outputs
+        assert loaded[0] == without_units(
+            system
+        )  # same system, same params: same outputs
         return
     x = np.random.default_rng(0).uniform([0, -180], [100, 180], (500, 2))
     np.testing.assert_array_equal(
@@ -398,13 +407,18 @@ def test_truncated_file_names_the_end_and_what_was_expected():
     assert "MF3" in e.reason and "file ends" in e.reason
 
 
-def test_truncated_rules_disagree_with_num_rules():
-    cut = HAND_WRITTEN_MAMDANI.replace("3 2, 3 (0.5) : 2\n", "")
-    e = error_of(cut)
-    assert "NumRules=3" in e.reason and "2" in e.reason
-    e = error_of(HAND_WRITTEN_MAMDANI.replace("NumRules=3", "NumRules=2"))
-    assert e.line == line_of(HAND_WRITTEN_MAMDANI, "NumRules")
-    assert "NumRules=2" in e.reason and "has 3" in e.reason
+def test_num_rules_disagreeing_with_the_rules_warns_and_uses_the_rules():
+    """MATLAB's readfis reads the rules present whatever NumRules says."""
+    line = line_of(HAND_WRITTEN_MAMDANI, "NumRules")
+    for text, n_rules in (
+        (HAND_WRITTEN_MAMDANI.replace("3 2, 3 (0.5) : 2\n", ""), 2),
+        (HAND_WRITTEN_MAMDANI.replace("NumRules=3", "NumRules=2"), 3),
+    ):
+        with pytest.warns(fisio.FisWarning, match=rf"bad\.fis, line {line}: NumRules"):
+            system, _ = fisio.loads(text, "bad.fis")
+        assert system.n_rules == n_rules
+    e = error_of(HAND_WRITTEN_MAMDANI[: HAND_WRITTEN_MAMDANI.index("1 1, 1")])
+    assert "at least one rule" in e.reason and "file ends" in e.reason
 
 
 def test_unknown_membership_function():
@@ -455,7 +469,6 @@ def test_num_mfs_disagreeing_with_the_mfs():
         ("2 0, 2 (1) : 1", "2 0 1, 2 (1) : 1", "needs 2 input and 1 output"),
         ("2 0, 2 (1) : 1", "0 0, 2 (1) : 1", "at least one input index"),
         ("Range=[0 30]", "Range=[30 0]", "finite lo < hi"),
-        ("Name='service'", "Name='ser vice'", "must be an identifier"),
         ("[0 5 10]", "[5 0 10]", "non-decreasing"),
         ("NumInputs=2", "NumInputs=two", "whole number"),
         ("DefuzzMethod='centroid'", "Defuzz='centroid'", "unknown key 'defuzz'"),

@@ -4,6 +4,7 @@ pyfuzzylite itself."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import fuzzylite as fl
 import jax
@@ -21,8 +22,14 @@ from fuzzyjax.io.common import bake
 ALL_SHAPES = MATLAB_SHAPES + FUZZYLITE_ONLY_SHAPES
 
 
+def without_units(system):
+    """``system`` with every variable's unit dropped (neither format stores units)."""
+    strip = lambda vs: tuple(replace(v, unit="") for v in vs)  # noqa: E731
+    return replace(system, inputs=strip(system.inputs), outputs=strip(system.outputs))
+
+
 def assert_round_trip(system, params, loaded):
-    baked = bake(system, params, "test")
+    baked = without_units(bake(system, params, "test"))
     assert loaded[0] == baked
     for a, b in zip(
         jax.tree_util.tree_leaves(loaded[1]),
@@ -58,7 +65,7 @@ def test_paper_controller_round_trip(tmp_path, optimised):
     loaded = load_fll(path)
     assert_round_trip(system, params, loaded)
     if not optimised:
-        assert loaded[0] == system
+        assert loaded[0] == without_units(system)
 
 
 def test_paper_controller_text():
@@ -367,15 +374,6 @@ def test_nothing_half_loaded_and_file_errors_name_the_path(tmp_path):
     path.write_text(HAND_WRITTEN.replace("Gaussian 10.000 1.500", "Gaussian 10"))
     with pytest.raises(FormatError, match=r"broken\.fll, line 11: term 'excellent'"):
         load_fll(path)
-
-
-def test_names_fuzzylite_cannot_read_are_refused_on_save():
-    system, params = fj.presets.paper_controller()
-    renamed = fj.FuzzySystem(
-        system.inputs, system.outputs, system.rules, name="paper controller"
-    )
-    with pytest.raises(ValueError, match="system name 'paper controller'"):
-        fllio.dumps(renamed, params)
 
 
 # ----------------------------------------------- every term against pyfuzzylite's

@@ -14,7 +14,12 @@ def test_membership_plot_has_a_curve_per_term(tmp_path):
     system, params = fj.presets.paper_controller()
     fig = plot.plot_memberships(system, params, title="published")
     axes = [ax for ax in fig.axes if ax.get_visible()]
-    assert [ax.get_xlabel() for ax in axes] == ["e_d", "e_theta", "V", "omega"]
+    assert [ax.get_xlabel() for ax in axes] == [
+        "e_d (mm)",
+        "e_theta (deg)",
+        "V (cm/s)",
+        "omega (deg/s)",
+    ]
     assert all(len(ax.lines) == 5 for ax in axes)
     sd = axes[0].lines[1]  # the SD triangle peaks at b1 = 9.428 mm
     assert abs(sd.get_xdata()[np.argmax(sd.get_ydata())] - 9.428) < 0.2
@@ -37,4 +42,4 @@ def test_control_surfaces_one_panel_per_output():
     fig = plot.plot_surfaces(system, params, samples=11)
     assert len(fig.axes) == 2
     ax = plot.plot_surface(system, params, output="omega", samples=5)
-    assert ax.get_zlabel() == "omega"
+    assert ax.get_zlabel() == "omega (deg/s)"

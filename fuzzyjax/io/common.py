@@ -4,20 +4,28 @@
 - ``bake``: a system whose terms and rule weights hold the values of a ``Params``, the
   form both writers serialise (a file stores numbers, not a system plus a pytree).
 - ``number`` and ``parse_number``: floats as text and back, exactly (shortest repr,
-  infinities spelled the way each format wants).
-- ``read_source`` / ``write_text``: file access with the path kept for messages.
+  infinities spelled the way each format wants). Only ASCII numerals are numbers:
+  ``1_00`` and full-width digits are not.
+- ``read_source`` / ``decode`` / ``write_text``: file access with the path kept for
+  messages. Bytes are read as UTF-8 (with or without a byte-order mark), UTF-16 with a
+  byte-order mark, else cp1252 (files written on Windows); anything else is a
+  ``FormatError`` naming the file.
+- ``lines`` and ``strip_comment``: a text's lines (ended by ``\n``, ``\r\n`` or
+  ``\r`` only, so that a name may hold any other character) and a line without its
+  trailing comment (outside quotes).
 """
 
 from __future__ import annotations
 
+import codecs
 import math
+import re
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from ..system import FuzzySystem, Params
-from ..variable import Term, Variable
 
 
 class FormatError(ValueError):
@@ -53,17 +61,68 @@ def number(value: float, inf: str = "inf") -> str:
     return repr(value)
 
 
+_NUMBER = re.compile(
+    r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|[+-]?(?:inf|nan)",
+    re.ASCII | re.IGNORECASE,
+)
+
+
 def parse_number(text: str) -> float:
     """A float from text; accepts ``inf``, ``Inf``, ``-Inf``, ``nan`` and ``NaN``.
+
+    Only ASCII decimal numerals (``-1.5e3``, ``.5``, ``2.``) are read: Python's
+    ``float`` would also take ``1_00``, full-width digits and ``infinity``.
 
     Raises:
         ValueError: when ``text`` is not a number.
     """
-    word = text.strip()
-    lowered = word.lower()
-    if lowered in ("inf", "+inf", "-inf", "nan", "+nan", "-nan"):
-        return float(lowered)
+    word = text.strip(" \t")
+    if not _NUMBER.fullmatch(word):
+        raise ValueError(f"{text!r} is not a number")
     return float(word)
+
+
+def lines(text: str) -> list[str]:
+    """The lines of ``text``, ended by ``\n``, ``\r\n`` or ``\r`` (not by the other
+    characters ``str.splitlines`` takes as line ends, which may be part of a name)."""
+    out = re.split(r"\r\n|\r|\n", text)
+    if out and out[-1] == "":
+        out.pop()
+    return out
+
+
+def strip_comment(line: str, marks: str) -> str:
+    """``line`` up to the first of ``marks`` that is outside single quotes."""
+    quoted = False
+    for k, c in enumerate(line):
+        if c == "'":
+            quoted = not quoted
+        elif c in marks and not quoted:
+            return line[:k]
+    return line
+
+
+def decode(data: bytes, source: str) -> str:
+    """The text of a file's bytes (see the module docstring for the encodings)."""
+    if data.startswith(codecs.BOM_UTF8):
+        encoding, data = "utf-8", data[len(codecs.BOM_UTF8) :]
+    elif data.startswith((codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE)):
+        encoding = "utf-16"
+    else:
+        try:
+            return data.decode("utf-8")
+        except UnicodeDecodeError:
+            encoding = "cp1252"
+    try:
+        text = data.decode(encoding)
+    except UnicodeDecodeError as e:
+        raise FormatError(
+            source,
+            None,
+            f"cannot read the bytes as {encoding.upper()} (byte {e.start + 1}: "
+            f"{e.reason}); expected UTF-8, UTF-16 with a byte-order mark or cp1252",
+        ) from None
+    return text
 
 
 def bake(system: FuzzySystem, params: Params, fmt: str) -> FuzzySystem:
@@ -88,13 +147,13 @@ def bake(system: FuzzySystem, params: Params, fmt: str) -> FuzzySystem:
             for t in v.terms:
                 p = values(block[v.name][t.name])
                 try:
-                    terms.append(Term(t.name, t.shape, p))
+                    terms.append(replace(t, parameters=p))
                 except ValueError as e:
                     raise ValueError(
                         f"cannot write {fmt}: {label} {v.name!r}, term {t.name!r} "
                         f"({t.shape}) has parameters {p}: {e}"
                     ) from None
-            out.append(Variable(v.name, v.universe, tuple(terms)))
+            out.append(replace(v, terms=tuple(terms)))
         return tuple(out)
 
     weights = np.asarray(params.rule_weights, dtype=np.float64).reshape(-1)
@@ -117,7 +176,16 @@ def bake(system: FuzzySystem, params: Params, fmt: str) -> FuzzySystem:
 def read_source(path) -> tuple[str, str]:
     """The text of ``path`` and the label errors use for it."""
     p = Path(path)
-    return p.read_text(encoding="utf-8"), str(p)
+    return decode(p.read_bytes(), str(p)), str(p)
+
+
+def text_of(text, source: str) -> str:
+    """``text`` (a ``str``, or bytes as read from a file) without a byte-order mark."""
+    if isinstance(text, bytes | bytearray):
+        text = decode(bytes(text), source)
+    if not isinstance(text, str):
+        raise FormatError(source, None, f"expected text, got {type(text).__name__}")
+    return text[1:] if text.startswith("\ufeff") else text
 
 
 def write_text(path, text: str) -> None:

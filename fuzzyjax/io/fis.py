@@ -28,6 +28,15 @@ The format, as MATLAB's ``writefis`` writes it::
     [Rules]
     1 1, 1 (1) : 2
 
+Names are any text in single quotes (spaces, punctuation, accents); two MFs of one
+variable may share a name (the later one's key gets its index, see
+``fuzzyjax.variable.unique_names``; the name stays its label), and an input may share
+its name with an output. A ``%`` comment may follow a value or a section header.
+Files are read as UTF-8 (with or without a byte-order mark), UTF-16 with a byte-order
+mark, else cp1252. ``NumRules`` that disagrees with the rules present gives a
+``FisWarning`` and the rules present are used, as MATLAB's ``readfis`` does. Variable
+units are not written (the format has no place for them).
+
 A rule line has one membership-function index per input (``0`` = don't care, a
 negative index = NOT), a comma, one index per output (``0`` = no consequent), the weight
 in parentheses and the connective (``: 1`` AND, ``: 2`` OR). Lines starting with ``%``
@@ -60,20 +69,31 @@ Refused when loading (with the file, line and feature named): a negated conseque
 operators, ``Type`` other than mamdani/sugeno. Refused when saving: a default output
 value other than the range's midpoint (MATLAB has no default; it returns the
 midpoint), shapes MATLAB lacks (unless ``fuzzylite_mfs``), infinite parameters other
-than trapezoid open shoulders, names containing quotes.
+than trapezoid open shoulders, names containing a quote or a line break.
 """
 
 from __future__ import annotations
 
 import math
 import re
+import warnings
 from dataclasses import dataclass, field
 
 from ..membership import SHAPES
 from ..rules import Rule
 from ..system import FuzzySystem, Params
-from ..variable import Term, Variable
-from .common import FormatError, bake, number, parse_number, read_source, write_text
+from ..variable import Term, Variable, unique_names
+from .common import (
+    FormatError,
+    bake,
+    lines,
+    number,
+    parse_number,
+    read_source,
+    strip_comment,
+    text_of,
+    write_text,
+)
 
 __all__ = ["load_fis", "save_fis", "loads", "dumps"]
 
@@ -158,9 +178,14 @@ MATLAB_RESOLUTION = 101
 
 _SECTION = re.compile(r"^\[\s*([A-Za-z]+)\s*(\d*)\s*\]$")
 _KEY = re.compile(r"^([A-Za-z][A-Za-z0-9_]*)\s*=\s*(.*)$")
-_MF_VALUE = re.compile(r"^'([^']*)'\s*:\s*'([^']*)'\s*,\s*\[(.*)\]$")
+_MF_VALUE = re.compile(r"^'(.*)'\s*:\s*'([^']*)'\s*,\s*\[(.*)\]$")
 _RULE = re.compile(r"^([^,]*),([^(]*)\(([^)]*)\)\s*:\s*(\S+)$")
 _GRID_COMMENT = re.compile(r"^%\s*fuzzyjax:\s*(.*)$")
+_SPACE = " \t\f\v"  # stripped around lines and values (not inside quotes)
+
+
+class FisWarning(UserWarning):
+    """A .fis file read the way MATLAB's ``readfis`` reads it, with a guess made."""
 
 
 @dataclass
@@ -178,13 +203,16 @@ class _Reader:
 
     def __init__(self, text: str, source: str):
         self.source = source
-        self.lines = text.splitlines()
+        self.lines = lines(text)
         self.end = len(self.lines)
         self.sections: list[_Section] = []
         self.grid_options: dict[str, str] = {}
 
     def fail(self, line, reason):
         raise FormatError(self.source, line, reason)
+
+    def warn(self, line, reason):
+        warnings.warn(f"{self.source}, line {line}: {reason}", FisWarning, stacklevel=5)
 
     def fail_end(self, reason):
         raise FormatError(
@@ -195,7 +223,7 @@ class _Reader:
     def split(self) -> None:
         current = None
         for n, raw in enumerate(self.lines, start=1):
-            line = raw.strip()
+            line = raw.strip(_SPACE)
             if not line:
                 continue
             if line[0] in "%#":
@@ -204,6 +232,9 @@ class _Reader:
                     for word in m.group(1).split():
                         key, _, value = word.partition("=")
                         self.grid_options[key.strip().lower()] = value.strip()
+                continue
+            line = strip_comment(line, "%").strip(_SPACE)  # a trailing comment
+            if not line:
                 continue
             m = _SECTION.match(line)
             if m:
@@ -237,7 +268,7 @@ class _Reader:
                     n,
                     f"{m.group(1)} repeats line {current.keys[key][1]} in its section",
                 )
-            current.keys[key] = (m.group(2).strip(), n)
+            current.keys[key] = (m.group(2).strip(_SPACE), n)
 
     def section(self, name, index=0) -> _Section | None:
         for s in self.sections:
@@ -311,8 +342,6 @@ class _Reader:
         header = f"{label}{index}"
         v_name, v_line = self.required(s, "name", header)
         name = self.string(v_name, v_line)
-        if not name.isidentifier():
-            self.fail(v_line, f"variable name {name!r} must be an identifier")
         r_value, r_line = self.required(s, "range", header)
         universe = self.array(r_value, r_line, f"Range of {name!r}")
         if len(universe) != 2:
@@ -349,19 +378,20 @@ class _Reader:
             terms.append(self.term(*mf_keys[k], k, name, label, kind, n_inputs))
         if not terms:
             self.fail(n_line, f"{name!r} needs at least one membership function")
-        names = [t.name for t in terms]
-        for k, t in enumerate(names):
-            if names.index(t) != k:
-                self.fail(mf_keys[k + 1][1], f"{name!r} has two MFs named {t!r}")
+        # MATLAB allows two MFs with one name (rules use indices): the label stays,
+        # the key of the later one gets its index (variable.unique_names).
+        keys = unique_names(t.label for t in terms)
+        terms = [
+            Term(k, t.shape, t.parameters, t.label)
+            for k, t in zip(keys, terms, strict=True)
+        ]
         return Variable(name, tuple(universe), tuple(terms))
 
     def term(self, value, line, k, var, label, kind, n_inputs) -> Term:
         m = _MF_VALUE.match(value)
         if not m:
             self.fail(line, f"MF{k} of {var!r}: expected 'name':'type',[parameters]")
-        name, mf_type, text = m.group(1).strip(), m.group(2).strip(), m.group(3)
-        if not name.isidentifier():
-            self.fail(line, f"MF{k} of {var!r}: name {name!r} must be an identifier")
+        name, mf_type, text = m.group(1), m.group(2).strip(), m.group(3)
         mf = _MFS.get(mf_type.lower())
         if mf is None:
             self.fail(
@@ -521,28 +551,30 @@ class _Reader:
             self.variable("Output", i, kind, n_in, counts["Output"])
             for i in range(1, counts["Output"][0] + 1)
         )
-        names = [v.name for v in inputs + outputs]
-        for k, v in enumerate(names):
-            if names.index(v) != k:
-                self.fail(None, f"variable name {v!r} is used twice")
+        for label, variables in (("Input", inputs), ("Output", outputs)):
+            names = [v.name for v in variables]
+            for k, v in enumerate(names):
+                if names.index(v) != k:
+                    first = self.section(label.lower(), names.index(v) + 1)
+                    self.fail(
+                        self.section(label.lower(), k + 1).keys["name"][1],
+                        f"[{label}{k + 1}] has the name {v!r} of [{label}"
+                        f"{first.index}] (line {first.line}); an input and an output "
+                        "may share a name, two inputs or two outputs may not",
+                    )
         rules_section = self.section("rules")
         rows = rules_section.rows if rules_section else []
         rules = [self.rule(n, text, inputs, outputs) for n, text in rows]
         if "numrules" in system.keys:
             value, line = system.keys["numrules"]
             n_rules = self.integer(value, line, "NumRules")
-            if n_rules != len(rules):
-                where = (
-                    f"[Rules] (line {rules_section.line}) has {len(rules)}"
-                    if rules_section
-                    else "there is no [Rules] section"
+            if n_rules != len(rules) and rules:
+                # MATLAB's readfis reads the rules present, whatever NumRules says.
+                self.warn(
+                    line,
+                    f"NumRules={n_rules} but [Rules] (line {rules_section.line}) has "
+                    f"{len(rules)} rules; the {len(rules)} rules are used",
                 )
-                reason = f"NumRules={n_rules} (line {line}) but {where}"
-                if n_rules > len(rules) and (
-                    rules_section is None or rules_section is self.sections[-1]
-                ):
-                    self.fail_end(reason)
-                self.fail(line, reason)
         if not rules:
             self.fail_end("expected at least one rule in [Rules]")
         resolution, grid = self.grid(resolution, grid, kind)
@@ -599,8 +631,11 @@ def key_name(key: str) -> str:
 def loads(
     text: str, source: str = "<string>", *, resolution=None, grid=None
 ) -> tuple[FuzzySystem, Params]:
-    """A system and its parameters from the text of a .fis file (see ``load_fis``)."""
-    system = _Reader(text, source).system(resolution, grid)
+    """A system and its parameters from the text of a .fis file (see ``load_fis``).
+
+    ``text`` is a ``str`` or the file's bytes (decoded as ``load_fis`` decodes them).
+    """
+    system = _Reader(text_of(text, source), source).system(resolution, grid)
     return system, system.init_params()
 
 
@@ -633,8 +668,12 @@ def _refuse(reason: str):
 
 
 def _quoted(text: str, what: str) -> str:
-    if "'" in text or "\n" in text:
-        _refuse(f"{what} {text!r} contains a quote or a line break")
+    bad = [c for c in ("'", "\n", "\r") if c in text]
+    if bad:
+        _refuse(
+            f"{what} {text!r} contains {bad[0]!r}: .fis quotes names in single quotes "
+            "on one line, with no escape"
+        )
     return f"'{text}'"
 
 
@@ -667,7 +706,7 @@ def _mf_line(k, var, term, label, fuzzylite_mfs) -> str:
         for ours, theirs in enumerate(mf.order):
             values[theirs] = p[ours]
     text = " ".join(number(x, inf="Inf") for x in values)
-    return f"MF{k}={_quoted(term.name, 'term name')}:'{mf_name}',[{text}]"
+    return f"MF{k}={_quoted(term.label, 'term name')}:'{mf_name}',[{text}]"
 
 
 def _inverse(table: dict, value: str, what: str) -> str:

@@ -62,20 +62,38 @@ outputs used as inputs (chained engines), per-output differences in defuzzifier,
 resolution or aggregation, terms we lack (Discrete, Binary, Function, ...), a height
 other than 1, other norms (Einstein, Hamacher, Drastic, Bounded, Nilpotent, ...),
 activation methods other than General, lock-previous, lock-range on inputs or Sugeno
-outputs, disabled variables or rule blocks. Refused when saving: names that are not
-fuzzylite identifiers and parameters that break a shape's rules.
+outputs, disabled variables or rule blocks. Refused when saving: parameters that break
+a shape's rules.
+
+Names: fuzzylite reads identifiers only, so ``save_fll`` writes each name through
+``fll_identifier`` (a documented, deterministic mangling, unique in its scope) and
+keeps the original name, and a term's label, in a ``# fuzzyjax: name="..."
+label="..."`` comment (JSON strings) on the same line, which fuzzylite ignores and
+``load_fll`` reads back. Names read from a file may be any word without spaces or
+parentheses. Variable units are not written (the format has no place for them).
 """
 
 from __future__ import annotations
 
+import json
 import math
 import re
-from dataclasses import dataclass, field
+import unicodedata
+from dataclasses import dataclass, field, replace
 
 from ..rules import Rule
 from ..system import FuzzySystem, Params
 from ..variable import Term, Variable
-from .common import FormatError, bake, number, parse_number, read_source, write_text
+from .common import (
+    FormatError,
+    bake,
+    lines,
+    number,
+    parse_number,
+    read_source,
+    text_of,
+    write_text,
+)
 
 __all__ = ["load_fll", "save_fll", "loads", "dumps"]
 
@@ -144,6 +162,9 @@ _KEYS = {
     ),
 }
 _GRID_COMMENT = re.compile(r"#\s*fuzzyjax:\s*(.*)$")
+_OPTION = re.compile(r'([A-Za-z_]+)=("(?:[^"\\]|\\.)*"|\S*)')
+# Words a fuzzylite rule gives a meaning to: never written as names.
+RESERVED = ("if", "then", "is", "and", "or", "with", "not", "none", *HEDGES)
 
 
 @dataclass
@@ -152,7 +173,7 @@ class _Block:
     name: str
     line: int
     keys: dict = field(default_factory=dict)  # key -> (value, line)
-    terms: list = field(default_factory=list)  # (line, text after 'term:')
+    terms: list = field(default_factory=list)  # (line, text after 'term:', options)
     rules: list = field(default_factory=list)  # (line, text after 'rule:')
     options: dict = field(default_factory=dict)  # from a '# fuzzyjax:' comment
 
@@ -162,7 +183,7 @@ class _Reader:
 
     def __init__(self, text: str, source: str):
         self.source = source
-        self.lines = text.splitlines()
+        self.lines = lines(text)
         self.blocks: list[_Block] = []
 
     def fail(self, line, reason):
@@ -177,20 +198,18 @@ class _Reader:
     def split(self) -> None:
         current = None
         for n, raw in enumerate(self.lines, start=1):
-            m = _GRID_COMMENT.search(raw)
-            if m and current is not None:
-                for word in m.group(1).split():
-                    key, _, value = word.partition("=")
-                    current.options[key.strip()] = value.strip()
+            options = _options(raw)
             line = raw.split("#", 1)[0].strip()
             if not line:
+                if current is not None:
+                    current.options.update(options)
                 continue
             key, colon, value = line.partition(":")
             key, value = key.strip(), value.strip()
             if not colon:
                 self.fail(n, f"expected 'key: value', got {line!r}")
             if key in _KEYS:
-                current = _Block(key, value, n)
+                current = _Block(key, value, n, options=options)
                 self.blocks.append(current)
                 continue
             if current is None:
@@ -202,7 +221,7 @@ class _Reader:
                     f"{', '.join(_KEYS[current.kind])})",
                 )
             if key == "term":
-                current.terms.append((n, value))
+                current.terms.append((n, value, options))
             elif key == "rule":
                 current.rules.append((n, value))
             elif key in current.keys:
@@ -259,8 +278,11 @@ class _Reader:
     # ------------------------------------------------------------------ parts
     def variable(self, block: _Block, label: str, kind: str, n_inputs: int) -> Variable:
         name = block.name
-        if not name.isidentifier():
-            self.fail(block.line, f"variable name {name!r} must be an identifier")
+        if not name or any(c.isspace() or c in "()" for c in name):
+            self.fail(
+                block.line,
+                f"variable name {name!r} must be one word (no spaces or parentheses)",
+            )
         if not self.boolean(block, "enabled", True):
             self.fail(block.keys["enabled"][1], f"disabled {label} {name!r}")
         if self.boolean(block, "lock-range", False) and (
@@ -276,7 +298,7 @@ class _Reader:
             self.fail(block.line, f"{label} {name!r} has no terms")
         terms = [
             self.term(line, text, name, label, kind, n_inputs)
-            for line, text in block.terms
+            for line, text, _ in block.terms
         ]
         names = [t.name for t in terms]
         for k, t in enumerate(names):
@@ -284,13 +306,26 @@ class _Reader:
                 self.fail(block.terms[k][0], f"{name!r} has two terms named {t!r}")
         return Variable(name, universe, tuple(terms))
 
+    def originals(self, block: _Block, v: Variable):
+        """``v`` with the names and labels a ``# fuzzyjax:`` comment kept, and the
+        map from the file's term names to the terms' names."""
+        renamed = {}
+        terms = []
+        for t, (_, _, options) in zip(v.terms, block.terms, strict=True):
+            name = options.get("name", t.name)
+            terms.append(Term(name, t.shape, t.parameters, options.get("label", name)))
+            renamed[t.name] = name
+        try:
+            v = Variable(block.options.get("name", v.name), v.universe, tuple(terms))
+        except ValueError as e:
+            self.fail(block.line, f"the names a '# fuzzyjax:' comment gives: {e}")
+        return v, renamed
+
     def term(self, line, text, var, label, kind, n_inputs) -> Term:
         words = text.split()
         if len(words) < 2:
             self.fail(line, f"expected 'term: name Type parameters', got {text!r}")
         name, type_ = words[0], words[1]
-        if not name.isidentifier():
-            self.fail(line, f"term name {name!r} must be an identifier")
         if type_ not in _TERMS:
             self.fail(
                 line,
@@ -524,7 +559,11 @@ class _Reader:
         blocks = in_blocks + out_blocks
         for k, v in enumerate(names):
             if names.index(v) != k:
-                self.fail(blocks[k].line, f"variable name {v!r} is used twice")
+                self.fail(
+                    blocks[k].line,
+                    f"variable name {v!r} is used twice (first on line "
+                    f"{blocks[names.index(v)].line})",
+                )
         defaults = []
         grid = "midpoints"
         restored = []
@@ -533,8 +572,7 @@ class _Reader:
         if kind == "mamdani" and all(r is not None for r in restored):
             grid = "endpoints"
             outputs = [
-                Variable(v.name, r, v.terms)
-                for v, r in zip(outputs, restored, strict=True)
+                replace(v, universe=r) for v, r in zip(outputs, restored, strict=True)
             ]
         for b, v in zip(out_blocks, outputs, strict=True):
             defaults.append(self.default(b, v))
@@ -545,6 +583,11 @@ class _Reader:
                 rules.append(self.rule(line, text, inputs, outputs))
         if not rules:
             self.fail_end("expected at least one 'rule:'")
+        inputs, outputs, rules = self.restore_names(
+            in_blocks, inputs, out_blocks, outputs, rules
+        )
+        if engines and "name" in engines[0].options:
+            name = engines[0].options["name"]
         try:
             return FuzzySystem(
                 inputs,
@@ -564,6 +607,31 @@ class _Reader:
             )
         except ValueError as e:
             self.fail(None, str(e))
+
+    def restore_names(self, in_blocks, inputs, out_blocks, outputs, rules):
+        """Variables, terms and rules under the names ``save_fll`` kept in comments
+        (fuzzylite reads identifiers only; see ``fll_identifier``)."""
+        maps = []
+        for blocks, variables in ((in_blocks, inputs), (out_blocks, outputs)):
+            restored = [
+                self.originals(b, v) for b, v in zip(blocks, variables, strict=True)
+            ]
+            maps.append({v.name: r for v, r in zip(variables, restored, strict=True)})
+        ins, outs = maps
+        rules = [
+            Rule(
+                tuple((ins[v][0].name, ins[v][1][t], n) for v, t, n in rule.antecedent),
+                tuple((outs[v][0].name, outs[v][1][t]) for v, t in rule.consequent),
+                rule.connective,
+                rule.weight,
+            )
+            for rule in rules
+        ]
+        return (
+            tuple(ins[v.name][0] for v in inputs),
+            tuple(outs[v.name][0] for v in outputs),
+            rules,
+        )
 
     def restore_grid(self, block: _Block, v: Variable, kind, resolution):
         """The original universe of an output written for an end-point grid, if any."""
@@ -642,6 +710,23 @@ class _Reader:
         return {key: value for key, (value, _) in used.items()}
 
 
+def _options(raw: str) -> dict:
+    """The ``key=value`` pairs of a ``# fuzzyjax:`` comment on a line (values in
+    double quotes are JSON strings)."""
+    m = _GRID_COMMENT.search(raw)
+    if not m:
+        return {}
+    out = {}
+    for key, value in _OPTION.findall(m.group(1)):
+        if value.startswith('"'):
+            try:
+                value = json.loads(value)
+            except ValueError:
+                continue
+        out[key] = value
+    return out
+
+
 def _split(words, connective):
     clauses, current = [], []
     for w in words:
@@ -663,7 +748,7 @@ def _widen(universe, resolution):
 
 def loads(text: str, source: str = "<string>") -> tuple[FuzzySystem, Params]:
     """A system and its parameters from the text of a .fll file (see ``load_fll``)."""
-    system = _Reader(text, source).system()
+    system = _Reader(text_of(text, source), source).system()
     return system, system.init_params()
 
 
@@ -689,10 +774,38 @@ def _refuse(reason: str):
     raise ValueError(f"cannot write .fll: {reason}")
 
 
-def _identifier(text: str, what: str) -> str:
-    if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_.]*", text):
-        _refuse(f"{what} {text!r} is not a fuzzylite identifier")
-    return text
+def fll_identifier(name: str, taken=()) -> str:
+    """The fuzzylite identifier ``save_fll`` writes for ``name``.
+
+    Accents are dropped (``média`` -> ``media``), every run of characters other than
+    ASCII letters, digits and ``_`` becomes one ``_`` (``far left`` -> ``far_left``,
+    ``Neg.Big`` -> ``Neg_Big``) and ``_`` at the ends goes; an empty result is
+    ``unnamed``, one that starts with a digit gets a leading ``_`` (``-200`` ->
+    ``_200``), and a word fuzzylite's rules give a meaning to (``RESERVED``) gets a
+    trailing ``_``. If the result is in ``taken`` (names already written in the same
+    scope), ``_2``, ``_3``, ... is appended. The original name is kept in a
+    ``# fuzzyjax:`` comment, from which ``load_fll`` restores it.
+    """
+    text = unicodedata.normalize("NFKD", name)
+    text = "".join(c for c in text if not unicodedata.combining(c))
+    text = re.sub(r"[^A-Za-z0-9_]+", "_", text).strip("_") or "unnamed"
+    if text[0].isdigit():
+        text = "_" + text
+    if text.lower() in RESERVED:
+        text += "_"
+    out, k = text, 1
+    while out in taken:
+        k += 1
+        out = f"{text}_{k}"
+    return out
+
+
+def _kept(name: str, written: str, label: str | None = None) -> str:
+    """The ``# fuzzyjax:`` comment that keeps a name fuzzylite cannot read."""
+    parts = [] if name == written else [f"name={json.dumps(name)}"]
+    if label is not None and label != name:
+        parts.append(f"label={json.dumps(label)}")
+    return f"  # fuzzyjax: {' '.join(parts)}" if parts else ""
 
 
 def _inverse(table: dict, value: str, what: str) -> str:
@@ -702,7 +815,7 @@ def _inverse(table: dict, value: str, what: str) -> str:
     _refuse(f"{what} {value!r} has no fuzzylite name")
 
 
-def _term_line(v: Variable, t: Term, label: str) -> str:
+def _term_line(v: Variable, t: Term, label: str, written: str) -> str:
     type_ = _SHAPE_TO_TERM.get(t.shape)
     if type_ is None:
         _refuse(
@@ -715,34 +828,59 @@ def _term_line(v: Variable, t: Term, label: str) -> str:
         for ours, theirs in enumerate(order):
             values[theirs] = t.parameters[ours]
     text = " ".join(number(x) for x in values)
-    return f"  term: {_identifier(t.name, 'term name')} {type_} {text}"
+    return f"  term: {written} {type_} {text}{_kept(t.name, written, t.label)}"
 
 
-def _rule_text(rule: Rule) -> str:
+def _rule_text(rule: Rule, ins: dict, outs: dict) -> str:
     premise = f" {rule.connective} ".join(
-        f"{v} is {'not ' if n else ''}{t}" for v, t, n in rule.antecedent
+        f"{ins[v][0]} is {'not ' if n else ''}{ins[v][1][t]}"
+        for v, t, n in rule.antecedent
     )
-    conclusion = " and ".join(f"{v} is {t}" for v, t in rule.consequent)
+    conclusion = " and ".join(
+        f"{outs[v][0]} is {outs[v][1][t]}" for v, t in rule.consequent
+    )
     weight = "" if rule.weight == 1.0 else f" with {number(rule.weight)}"
     return f"if {premise} then {conclusion}{weight}"
+
+
+def _written_names(s: FuzzySystem):
+    """``{variable: (identifier, {term: identifier})}`` for the inputs and the
+    outputs; identifiers are unique over all variables and within each variable."""
+    taken = []
+    maps = []
+    for variables in (s.inputs, s.outputs):
+        names = {}
+        for v in variables:
+            ident = fll_identifier(v.name, taken)
+            taken.append(ident)
+            terms = []
+            for t in v.terms:
+                terms.append(fll_identifier(t.name, terms))
+            names[v.name] = (ident, dict(zip(v.term_names, terms, strict=True)))
+        maps.append(names)
+    return maps
 
 
 def dumps(system: FuzzySystem, params: Params) -> str:
     """The .fll text of ``system`` with the values in ``params`` (see ``save_fll``)."""
     s = bake(system, params, ".fll")
-    lines = [f"Engine: {_identifier(s.name, 'system name')}"]
+    ins, outs = _written_names(s)
+    engine = fll_identifier(s.name)
+    lines = [f"Engine: {engine}{_kept(s.name, engine)}"]
     for v in s.inputs:
         lo, hi = v.universe
+        ident, terms = ins[v.name]
         lines += [
-            f"InputVariable: {_identifier(v.name, 'variable name')}",
+            f"InputVariable: {ident}{_kept(v.name, ident)}",
             "  enabled: true",
             f"  range: {number(lo)} {number(hi)}",
             "  lock-range: false",
         ]
-        lines += [_term_line(v, t, "input") for t in v.terms]
+        lines += [_term_line(v, t, "input", terms[t.name]) for t in v.terms]
     mamdani = s.kind == "mamdani"
     for v, default in zip(s.outputs, s.default_values(), strict=True):
-        lines.append(f"OutputVariable: {_identifier(v.name, 'variable name')}")
+        ident, terms = outs[v.name]
+        lines.append(f"OutputVariable: {ident}{_kept(v.name, ident)}")
         universe = v.universe
         if mamdani and s.grid == "endpoints":
             lo, hi = universe
@@ -769,7 +907,7 @@ def dumps(system: FuzzySystem, params: Params) -> str:
             f"  default: {number(default)}",
             "  lock-previous: false",
         ]
-        lines += [_term_line(v, t, "output") for t in v.terms]
+        lines += [_term_line(v, t, "output", terms[t.name]) for t in v.terms]
     implication = _inverse(_TNORMS, s.implication, "implication") if mamdani else "none"
     lines += [
         "RuleBlock: rules",
@@ -779,7 +917,7 @@ def dumps(system: FuzzySystem, params: Params) -> str:
         f"  implication: {implication}",
         "  activation: General",
     ]
-    lines += [f"  rule: {_rule_text(r)}" for r in s.rules]
+    lines += [f"  rule: {_rule_text(r, ins, outs)}" for r in s.rules]
     return "\n".join(lines) + "\n"
 
 
