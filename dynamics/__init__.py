@@ -1,4 +1,5 @@
-"""dynamics: the differential-drive robot, reference paths, controllers, rollouts,
+"""dynamics: plants behind one protocol (``dynamics.plant``), the paper's
+differential-drive robot, reference paths, controllers, closed-loop rollouts,
 localisation noise and metrics of the paper's experiments (Sections 2-4).
 
 The public API at a glance::
@@ -10,16 +11,23 @@ The public API at a glance::
     report = dyn.metrics(traj)                       # rms, max, std, efforts, ...
     cost = dyn.rollout_cost(controller, params, paths["circular"])   # eq. (3.1c)
 
+    plant = dyn.plants.make("robot", ["path=circular"])   # any plant, by name
+    run = dyn.closed_loop(plant, controller, params)      # one lax.scan
+    cost = dyn.closed_loop_cost(plant, controller, params)  # RMS of plant.error
+
 Everything is unbatched; ``jax.vmap`` over parameters, ``dyn.paths.stack(...)``-ed
 paths, initial poses and noise keys.
 """
 
 from . import controllers as controllers
-from . import fuzzy_type2 as fuzzy_type2
 from . import noise as noise
 from . import paths as paths
+from . import plant as plant
+from . import plants as plants
 from . import robot as robot
-from . import sliding_mode as sliding_mode
+from ._closed_loop import Run as Run
+from ._closed_loop import closed_loop as closed_loop
+from ._closed_loop import closed_loop_cost as closed_loop_cost
 from ._metrics import Metrics as Metrics
 from ._metrics import metrics as metrics
 from ._metrics import settling_time as settling_time
@@ -27,10 +35,13 @@ from ._rollout import INITIAL_POSE as INITIAL_POSE
 from ._rollout import Trajectory as Trajectory
 from ._rollout import rollout as rollout
 from ._rollout import rollout_cost as rollout_cost
-from .fuzzy_type2 import Type2FuzzyController as Type2FuzzyController
-from .fuzzy_type2 import paper_fuzzy_type2 as paper_fuzzy_type2
+from .controllers import fuzzy_type2 as fuzzy_type2
+from .controllers import sliding_mode as sliding_mode
+from .controllers.fuzzy_type2 import Type2FuzzyController as Type2FuzzyController
+from .controllers.fuzzy_type2 import paper_fuzzy_type2 as paper_fuzzy_type2
+from .controllers.sliding_mode import SlidingModeController as SlidingModeController
+from .controllers.sliding_mode import fuzzy_sliding_mode as fuzzy_sliding_mode
 from .paths import Path as Path
 from .paths import Reference as Reference
+from .plant import Plant as Plant
 from .robot import Robot as Robot
-from .sliding_mode import SlidingModeController as SlidingModeController
-from .sliding_mode import fuzzy_sliding_mode as fuzzy_sliding_mode

@@ -1,4 +1,5 @@
-"""Closed-loop rollouts with ``jax.lax.scan`` (Section 4 experiments, eq. 3.1c).
+"""The robot's closed-loop rollouts (Section 4 experiments, eq. 3.1c): the robot
+plant (``dynamics.plants.robot``) through the generic ``dynamics.closed_loop``.
 
 At every step ``k`` (``t_k = k dt``): the position error ``e_xy(t_k) = |p_d(t_k) -
 p(t_k)|`` is taken on the true pose before the step; the controller sees the measured
@@ -19,20 +20,17 @@ back-propagation through time), which leaves the forward values unchanged.
 
 from __future__ import annotations
 
-from functools import partial
 from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
+from . import _closed_loop as closed_loop_
 from . import noise as noise_
-from ._math import safe_norm
-from .paths import Path
-from .robot import Robot, check_integrator, check_robot, saturate, step
-
-# Section 4.1: x0 = 0.01 m, y0 = 0.01 m, phi0 = -0.2 rad.
-INITIAL_POSE = (0.01, 0.01, -0.2)
+from .paths import Path, check_path
+from .plants.robot import INITIAL_POSE, RobotPlant
+from .robot import Robot, check_integrator, check_robot
 
 
 class Trajectory(NamedTuple):
@@ -65,41 +63,16 @@ def _concrete(x) -> bool:
     return not isinstance(x, jax.core.Tracer)
 
 
-def _check(controller, path, pose0, robot, noise, key, integrator, truncate):
+def _check(controller, path, pose0, robot, integrator):
     if not callable(controller):
         raise ValueError(
             "controller must be a callable (params, robot, pose, reference) -> wheel "
             f"speeds, such as dynamics.controllers.CLIK(); got "
             f"{type(controller).__name__}"
         )
-    if not isinstance(path, Path):
-        raise ValueError(f"path must be a dynamics Path, got {type(path).__name__}")
-    if path.samples.time.ndim != 1:
-        raise ValueError(
-            f"rollout takes one path (samples of shape (N, ...)); got a batch of shape "
-            f"{path.samples.time.shape[:-1]}: jax.vmap over the stacked path instead"
-        )
-    if path.num_steps < 1:
-        raise ValueError("the path has no steps")
-    if _concrete(path.dt):
-        dt = np.asarray(path.dt)
-        if dt.shape != () or not (np.isfinite(dt) and dt > 0):
-            raise ValueError(f"path.dt must be one positive number, got {path.dt}")
+    check_path(path)
     check_robot(robot)
     check_integrator(integrator)
-    if truncate is not None and (
-        isinstance(truncate, bool) or not isinstance(truncate, int) or truncate < 1
-    ):
-        raise ValueError(
-            f"truncate must be None or a positive integer, got {truncate!r}"
-        )
-    if noise is not None:
-        if not isinstance(noise, noise_.Noise):
-            raise ValueError(
-                f"noise must be a dynamics Noise, got {type(noise).__name__}"
-            )
-        if key is None:
-            raise ValueError("a rollout with noise needs a PRNG key (key=...)")
     shape = jnp.shape(pose0)
     if shape != (3,):
         raise ValueError(
@@ -109,57 +82,55 @@ def _check(controller, path, pose0, robot, noise, key, integrator, truncate):
         raise ValueError(f"the initial pose must be finite, got {np.asarray(pose0)}")
 
 
-@partial(jax.jit, static_argnames=("controller", "integrator", "truncate", "full"))
-def _scan(
-    controller, params, path, pose0, robot, noise, key, integrator, truncate, full
-):
-    dtype = path.samples.position.dtype
-    pose0 = jnp.asarray(pose0, dtype)
-    dt = path.dt
-    steps = jnp.arange(path.num_steps)
-
-    def body(carry, xs):
-        pose, sum_sq = carry
-        k, reference = xs
-        if truncate is not None:
-            cut = (k > 0) & (k % truncate == 0)
-            pose = jnp.where(cut, jax.lax.stop_gradient(pose), pose)
-        error = safe_norm(reference.position - pose[:2])
-        measured = pose
-        if noise is not None:
-            measured = pose + noise_.sample(noise, noise_.step_key(key, k), dtype)
-        command = controller(params, robot, measured, reference)
-        wheels = saturate(robot, command)
-        new_pose = step(robot, pose, wheels, dt, integrator)
-        trace = (pose, measured, command, wheels, error) if full else None
-        return (new_pose, sum_sq + error * error), trace
-
-    init = (pose0, jnp.zeros((), dtype))
-    (final_pose, sum_sq), trace = jax.lax.scan(body, init, (steps, path.samples))
-    if not full:
-        return jnp.sqrt(sum_sq / path.num_steps)
-    pose, measured, command, wheels, error = trace
-    return Trajectory(
-        time=path.samples.time,
-        pose=pose,
-        measured_pose=measured,
-        command=command,
-        wheel_speeds=wheels,
-        reference=path.samples.position,
-        position_error=error,
-        final_pose=final_pose,
-        dt=dt,
-    )
+_scan = closed_loop_._scan
 
 
 def _checked_scan(
     controller, params, path, pose0, robot, noise, key, integrator, truncate, full
 ):
-    """Check the arguments in Python (before tracing), then run the scan."""
+    """Check the arguments in Python (before tracing), then run the robot plant
+    through the generic closed loop."""
     robot = Robot() if robot is None else robot
-    _check(controller, path, pose0, robot, noise, key, integrator, truncate)
-    return _scan(
-        controller, params, path, pose0, robot, noise, key, integrator, truncate, full
+    _check(controller, path, pose0, robot, integrator)
+    plant = RobotPlant(integrator=integrator)
+    pose0 = jnp.asarray(pose0, path.samples.position.dtype)
+    closed_loop_.check(
+        plant,
+        controller,
+        params,
+        robot,
+        path.samples,
+        path.dt,
+        pose0,
+        noise,
+        key,
+        truncate,
+    )
+    out = _scan(
+        plant,
+        controller,
+        params,
+        robot,
+        path.samples,
+        path.dt,
+        pose0,
+        noise,
+        key,
+        truncate,
+        full,
+    )
+    if not full:
+        return out
+    return Trajectory(
+        time=path.samples.time,
+        pose=out.state,
+        measured_pose=out.measured,
+        command=out.command,
+        wheel_speeds=out.applied,
+        reference=path.samples.position,
+        position_error=out.error,
+        final_pose=out.final_state,
+        dt=path.dt,
     )
 
 

@@ -19,11 +19,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
 import numpy as np
+
+from ._path import Path as Path
+from ._path import Reference as Reference
+from ._path import check_path as check_path
+from ._path import num_steps as num_steps
 
 PATH_NAMES = ("straight", "circular", "triangular", "lissajous")
 
@@ -33,73 +37,8 @@ DURATION = 30.0
 SPEED = 0.1
 
 
-class Reference(NamedTuple):
-    """Reference samples: one row (scalars) or a whole path (leading axis ``N``).
-
-    Attributes:
-        time: ``t_k`` (s).
-        position: ``(x_d, y_d)`` (m), shape ``(..., 2)``.
-        velocity: ``(x_d', y_d')`` (m/s), shape ``(..., 2)``.
-        heading: tangent angle ``phi_d`` (rad) in ``(-pi, pi]``.
-        heading_rate: ``phi_d'`` (rad/s).
-        speed: reference speed ``v_r = |p_d'|`` (m/s).
-    """
-
-    time: jax.Array
-    position: jax.Array
-    velocity: jax.Array
-    heading: jax.Array
-    heading_rate: jax.Array
-    speed: jax.Array
-
-
-class Path(NamedTuple):
-    """A reference path: per-step samples and the step length.
-
-    Attributes:
-        samples: a ``Reference`` whose fields have a leading axis of ``N`` steps
-            (after the batch axes of a stacked path).
-        dt: the step length (s), a scalar (or one per stacked path).
-    """
-
-    samples: Reference
-    dt: jax.Array
-
-    @property
-    def num_steps(self) -> int:
-        """Number of steps ``N``."""
-        return self.samples.time.shape[-1]
-
-    @property
-    def duration(self):
-        """``N dt`` (s)."""
-        return self.num_steps * self.dt
-
-
 def _dtype(dtype):
     return jnp.result_type(float) if dtype is None else jnp.dtype(dtype)
-
-
-def num_steps(duration: float, dt: float) -> int:
-    """Number of steps of a run of ``duration`` seconds at step ``dt``.
-
-    Raises:
-        ValueError: ``dt`` or ``duration`` not positive and finite, or shorter than
-            one step.
-    """
-    for name, value in (("dt", dt), ("duration", duration)):
-        try:
-            v = float(value)
-        except (TypeError, ValueError):
-            raise ValueError(
-                f"{name} must be a positive number, got {value!r}"
-            ) from None
-        if not (math.isfinite(v) and v > 0):
-            raise ValueError(f"{name} must be positive and finite, got {value!r}")
-    n = int(round(float(duration) / float(dt)))
-    if n < 1:
-        raise ValueError(f"duration {duration} is shorter than one step of dt = {dt}")
-    return n
 
 
 def _wrap(a):
@@ -135,7 +74,15 @@ def from_samples(position, velocity, dt: float, heading=None, dtype=None) -> Pat
         raise ValueError("a path's positions and velocities must be finite")
     if heading is None:
         heading = np.arctan2(velocity[:, 1], velocity[:, 0])
-    heading = _wrap(np.asarray(heading, dtype=np.float64))
+    heading = np.asarray(heading, dtype=np.float64)
+    if heading.shape != position.shape[:1]:
+        raise ValueError(
+            f"heading must have shape ({position.shape[0]},), one angle per position "
+            f"sample, got {heading.shape}"
+        )
+    if not np.all(np.isfinite(heading)):
+        raise ValueError("a path's headings must be finite, got a NaN or infinity")
+    heading = _wrap(heading)
     rate = _wrap(np.diff(heading)) / dt
     n = position.shape[0] - 1
     dt_ = float(dt)

@@ -1,6 +1,9 @@
 """Closed-loop rollouts: behaviour, saturation, batching, noise and gradients."""
 
+import hashlib
+import json
 import math
+from pathlib import Path
 
 import jax
 import jax.numpy as jnp
@@ -42,6 +45,48 @@ def runs():
             jax.vmap(lambda path, c=controller, p=params: dyn.rollout(c, p, path))
         )(STACKED)
     return out
+
+
+def _digest(tree):
+    h = hashlib.sha256()
+    for leaf in jax.tree.leaves(tree):
+        a = np.asarray(leaf)
+        h.update(str(a.dtype).encode())
+        h.update(str(a.shape).encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def test_rollouts_are_bit_identical_to_the_rollout_before_the_plant_protocol(runs):
+    """The robot through the generic closed loop gives the numbers that
+    ``dynamics.rollout`` gave before it (digests computed then, at commit 127c073)."""
+    saved = json.loads(
+        (Path(__file__).parent / "robot_rollouts_127c073.json").read_text()
+    )
+    controller, params = ctl.make("sliding_mode")
+    runs = dict(runs)
+    runs["sliding_mode"] = jax.jit(
+        jax.vmap(lambda path: dyn.rollout(controller, params, path))
+    )(STACKED)
+    for name, traj in runs.items():
+        metrics = [[float(x).hex() for x in np.asarray(m)] for m in dyn.metrics(traj)]
+        assert metrics == saved[name]["metrics"], name
+        assert _digest(traj) == saved[name]["trajectory"], name
+    controller, params = ctl.paper_fuzzy()
+    noisy = dyn.rollout(
+        controller,
+        params,
+        PATHS["circular"],
+        noise=dyn.noise.paper_noise(),
+        key=jax.random.key(3),
+    )
+    assert _digest(noisy) == saved["fuzzy_noise_circular"]["trajectory"]
+    exact = dyn.rollout(
+        controller, params, PATHS["lissajous"], integrator="exact", truncate=100
+    )
+    assert _digest(exact) == saved["fuzzy_exact_lissajous"]["trajectory"]
+    cost = jax.jit(jax.vmap(lambda p: dyn.rollout_cost(controller, params, p)))(STACKED)
+    assert [float(x).hex() for x in np.asarray(cost)] == saved["fuzzy_cost"]
 
 
 def _rms(traj):

@@ -37,6 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .controllers import CONTROLLERS
 from .options import (
     SEED,
     Parser,
@@ -77,7 +78,6 @@ RESULT_OPTIONS = (
 )
 # Options of checkpoints written before the option existed: their value then.
 OPTION_BEFORE = {"controller": "fuzzy"}
-CONTROLLERS = ("fuzzy", "sliding_mode", "fuzzy_type2")
 EVAL_SEED_OFFSET = 7919  # evaluation noise seeds differ from the training ones
 
 

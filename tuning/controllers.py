@@ -34,11 +34,10 @@ from dataclasses import dataclass
 import jax.numpy as jnp
 import numpy as np
 
+from dynamics import controllers as dc
 from dynamics import fuzzy_type2, sliding_mode
 
 from . import objectives
-
-CONTROLLERS = ("fuzzy", "sliding_mode", "fuzzy_type2")
 
 # --- the fuzzy sliding-mode controller ------------------------------------------
 
@@ -247,6 +246,8 @@ SPECS = {
         "peaks in deg (e_theta) and mm (e_d); the shared footprint in percent",
     ),
 }
+# The tunable controllers, in the order of the dynamics registry.
+CONTROLLERS = tuple(name for name in dc.CONTROLLER_NAMES if name in SPECS)
 
 
 def spec(name: str) -> ControllerSpec:

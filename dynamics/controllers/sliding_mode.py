@@ -45,9 +45,9 @@ import jax.numpy as jnp
 
 import fuzzyjax as fj
 
-from .controllers import _array, tracking_error
-from .paths import Reference
-from .robot import Robot, wheel_speeds
+from ..paths import Reference
+from ..robot import Robot, wheel_speeds
+from ._common import _array, robot_frame_error
 
 SWITCHINGS = ("fuzzy", "sign")
 
@@ -123,14 +123,6 @@ def switching_system() -> fj.FuzzySystem:
     return fj.FuzzySystem(
         (s,), (u,), rules, kind="sugeno", defuzzifier="weighted_average", name="smc"
     )
-
-
-def robot_frame_error(pose, reference: Reference):
-    """``(e1, e2, e3)``: the tracking error along, across and in heading."""
-    ex, ey, e3 = tracking_error(pose, reference)
-    phi = pose[..., 2]
-    c, s = jnp.cos(phi), jnp.sin(phi)
-    return c * ex + s * ey, -s * ex + c * ey, e3
 
 
 @dataclass(frozen=True)

@@ -18,9 +18,10 @@ import jax.numpy as jnp
 
 import fuzzyjax as fj
 
-from .controllers import CM, MM, _array, fuzzy_inputs
-from .paths import Reference
-from .robot import Robot, wheel_speeds
+from ..paths import Reference
+from ..robot import Robot, wheel_speeds
+from ._common import CM, MM, _array
+from .fuzzy import fuzzy_inputs
 
 
 class Type2FuzzyParams(NamedTuple):

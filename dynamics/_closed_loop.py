@@ -1,0 +1,385 @@
+"""The closed loop of any plant and any controller: one ``jax.lax.scan``.
+
+At every step ``k`` (``t_k = k dt``) the error is taken on the true state before the
+step, the controller sees the plant's observation of the measured state (the true
+state, or with noise) and the reference row ``k``, its command passes through the
+plant's actuator limits and the state integrates over ``dt`` (see
+``dynamics.plant``). ``closed_loop`` returns every trace (``Run``);
+``closed_loop_cost`` only the RMS of the error, with nothing stored per step.
+
+Both are pure, unbatched and jitted: ``jax.vmap`` them over controller parameters,
+plant parameters, references, initial states and noise keys; ``jax.grad`` them
+with respect to any of those. ``truncate=k`` stops the gradient through the state
+every ``k`` steps (the forward values are unchanged).
+
+Arguments are checked in Python before anything is traced: shapes always (the
+reference's leading axes agree, the initial state has the plant's shape, the
+controller returns ``plant.command_shape``: found with ``jax.eval_shape``), values
+where they are concrete.
+"""
+
+from __future__ import annotations
+
+from functools import partial
+from typing import Any, NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from . import noise as noise_
+from .plant import Plant
+
+
+class Run(NamedTuple):
+    """The traces of one closed-loop run (leading batch axes when vmapped).
+
+    Attributes:
+        time: ``t_k = k dt`` (s), ``(N,)``.
+        state: the true state at ``t_k``, before step ``k`` (leading axis ``N``).
+        measured: the state the controller's observation was taken from.
+        observation: what the controller saw.
+        command: the controller's output before the actuator limits.
+        applied: the command the plant received.
+        error: ``plant.error`` at ``t_k``, ``(N,)``.
+        final_state: the true state at ``t_N``.
+        dt: the step length (s).
+    """
+
+    time: jax.Array
+    state: Any
+    measured: Any
+    observation: jax.Array
+    command: jax.Array
+    applied: jax.Array
+    error: jax.Array
+    final_state: Any
+    dt: jax.Array
+
+
+def _concrete(tree) -> bool:
+    return not any(isinstance(x, jax.core.Tracer) for x in jax.tree.leaves(tree))
+
+
+def _spec(tree):
+    return jax.tree.map(
+        lambda x: jax.ShapeDtypeStruct(np.shape(x), jnp.result_type(x)), tree
+    )
+
+
+def _key(tree):
+    leaves, treedef = jax.tree.flatten(_spec(tree))
+    return treedef, tuple((leaf.shape, leaf.dtype) for leaf in leaves)
+
+
+_SHAPES: dict = {}
+
+
+def command_spec(plant, controller, params, plant_params, state, reference_row):
+    """Shape and dtype of the controller's command, by ``jax.eval_shape``."""
+    cache_key = (
+        plant,
+        controller,
+        _key(params),
+        _key(plant_params),
+        _key(state),
+        _key(reference_row),
+    )
+    if cache_key not in _SHAPES:
+
+        def command(params, plant_params, state, reference_row):
+            observation = plant.observe(plant_params, state, reference_row)
+            return controller(params, plant_params, observation, reference_row)
+
+        try:
+            _SHAPES[cache_key] = jax.eval_shape(
+                command,
+                _spec(params),
+                _spec(plant_params),
+                _spec(state),
+                _spec(reference_row),
+            )
+        except (AttributeError, IndexError, TypeError, ValueError) as error:
+            raise ValueError(
+                f"controller {_name(controller)} cannot run on plant "
+                f"{plant.name!r} with these parameters: {error}"
+            ) from error
+    return _SHAPES[cache_key]
+
+
+def _name(controller) -> str:
+    return repr(getattr(controller, "name", type(controller).__name__))
+
+
+def num_steps(reference) -> int:
+    """The number of steps ``N`` of a reference (its leaves' leading axis)."""
+    leaves = jax.tree.leaves(reference)
+    if not leaves:
+        raise ValueError("the reference has no arrays")
+    lengths = {np.shape(leaf)[0] if np.ndim(leaf) else None for leaf in leaves}
+    if None in lengths or len(lengths) != 1:
+        shapes = [np.shape(leaf) for leaf in leaves]
+        raise ValueError(
+            "every array of a reference needs the same leading axis of N steps; "
+            f"got shapes {shapes}"
+        )
+    (n,) = lengths
+    if n < 1:
+        raise ValueError("the reference has no steps")
+    return n
+
+
+def check(
+    plant, controller, params, plant_params, reference, dt, state0, noise, key, truncate
+):
+    """Refuse bad arguments of a closed loop in Python, before tracing."""
+    if not isinstance(plant, Plant):
+        raise ValueError(
+            f"plant must follow the dynamics plant protocol, got {type(plant).__name__}"
+        )
+    if not callable(controller):
+        raise ValueError(
+            "controller must be a callable (params, plant_params, observation, "
+            f"reference) -> command; got {type(controller).__name__}"
+        )
+    n = num_steps(reference)
+    if np.shape(dt) != ():
+        raise ValueError(f"dt must be one number, got shape {np.shape(dt)}")
+    if _concrete(dt):
+        value = np.asarray(dt, dtype=float)
+        if not (np.isfinite(value) and value > 0):
+            raise ValueError(f"dt must be one positive number, got {dt}")
+    if truncate is not None and (
+        isinstance(truncate, bool) or not isinstance(truncate, int) or truncate < 1
+    ):
+        raise ValueError(f"truncate must be None or a positive integer: {truncate!r}")
+    if noise is not None:
+        if not isinstance(noise, noise_.Noise):
+            raise ValueError(f"noise must be a dynamics Noise: {type(noise).__name__}")
+        if key is None:
+            raise ValueError("a rollout with noise needs a PRNG key (key=...)")
+    expected = _key(plant.initial_state())
+    if jax.tree.structure(state0) != expected[0] or tuple(
+        np.shape(x) for x in jax.tree.leaves(state0)
+    ) != tuple(shape for shape, _ in expected[1]):
+        shapes = [np.shape(x) for x in jax.tree.leaves(state0)]
+        want = [shape for shape, _ in expected[1]]
+        raise ValueError(
+            f"the initial state of plant {plant.name!r} must have shape "
+            f"{want[0] if len(want) == 1 else want}, got "
+            f"{shapes[0] if len(shapes) == 1 else shapes}"
+        )
+    if _concrete(state0) and not all(
+        np.all(np.isfinite(np.asarray(x, dtype=float))) for x in jax.tree.leaves(state0)
+    ):
+        raise ValueError(
+            f"the initial state of plant {plant.name!r} must be finite, got "
+            f"{jax.tree.map(np.asarray, state0)}"
+        )
+    row = jax.tree.map(lambda x: x[0], reference)
+    out = command_spec(plant, controller, params, plant_params, state0, row)
+    shape = getattr(out, "shape", None)
+    if shape != tuple(plant.command_shape):
+        got = shape if shape is not None else type(out).__name__
+        raise ValueError(
+            f"controller {_name(controller)} returns a command of shape {got}; plant "
+            f"{plant.name!r} takes {tuple(plant.command_shape)}"
+        )
+    return n
+
+
+@partial(jax.jit, static_argnames=("plant", "controller", "truncate", "full"))
+def _scan(
+    plant,
+    controller,
+    params,
+    plant_params,
+    reference,
+    dt,
+    state0,
+    noise,
+    key,
+    truncate,
+    full,
+):
+    n = jax.tree.leaves(reference)[0].shape[0]
+    dtype = jnp.result_type(*jax.tree.leaves(state0))
+    steps = jnp.arange(n)
+
+    def body(carry, xs):
+        state, sum_sq = carry
+        k, row = xs
+        if truncate is not None:
+            cut = (k > 0) & (k % truncate == 0)
+            state = jax.tree.map(
+                lambda s: jnp.where(cut, jax.lax.stop_gradient(s), s), state
+            )
+        error = plant.error(plant_params, state, row)
+        measured = state
+        if noise is not None:
+            measured = plant.measure(
+                plant_params, state, noise, noise_.step_key(key, k)
+            )
+        observation = plant.observe(plant_params, measured, row)
+        command = controller(params, plant_params, observation, row)
+        applied = plant.actuate(plant_params, command)
+        new_state = plant.step(plant_params, state, applied, dt)
+        trace = (state, measured, observation, command, applied, error)
+        return (new_state, sum_sq + error * error), trace if full else None
+
+    init = (state0, jnp.zeros((), dtype))
+    (final_state, sum_sq), trace = jax.lax.scan(body, init, (steps, reference))
+    if not full:
+        return jnp.sqrt(sum_sq / n)
+    state, measured, observation, command, applied, error = trace
+    return Run(
+        time=steps * dt,
+        state=state,
+        measured=measured,
+        observation=observation,
+        command=command,
+        applied=applied,
+        error=error,
+        final_state=final_state,
+        dt=dt,
+    )
+
+
+def _run(
+    plant,
+    controller,
+    params,
+    plant_params,
+    reference,
+    dt,
+    state0,
+    noise,
+    key,
+    truncate,
+    full,
+):
+    if isinstance(plant, Plant):
+        plant_params = plant.init_params() if plant_params is None else plant_params
+        reference = plant.reference() if reference is None else reference
+        state0 = plant.initial_state() if state0 is None else state0
+        dt = plant.dt if dt is None else dt
+    check(
+        plant,
+        controller,
+        params,
+        plant_params,
+        reference,
+        dt,
+        state0,
+        noise,
+        key,
+        truncate,
+    )
+    leaves = jax.tree.leaves(state0)
+    dtype = jnp.result_type(*[jnp.asarray(x) for x in leaves])
+    if not jnp.issubdtype(dtype, jnp.floating):
+        dtype = jnp.result_type(float)
+    state0 = jax.tree.map(lambda x: jnp.asarray(x, dtype), state0)
+    dt = jnp.asarray(dt, dtype)
+    return _scan(
+        plant,
+        controller,
+        params,
+        plant_params,
+        reference,
+        dt,
+        state0,
+        noise,
+        key,
+        truncate,
+        full,
+    )
+
+
+def closed_loop(
+    plant,
+    controller,
+    params,
+    *,
+    plant_params=None,
+    reference=None,
+    dt=None,
+    state0=None,
+    noise: noise_.Noise | None = None,
+    key=None,
+    truncate: int | None = None,
+) -> Run:
+    """Simulate ``controller`` on ``plant`` and return every trace.
+
+    Args:
+        plant: a plant (``dynamics.plants``); static.
+        controller: a hashable callable ``(params, plant_params, observation,
+            reference_row) -> command``, e.g. ``plant.fuzzy_controller(system)[0]``;
+            static.
+        params: the controller's parameters (a pytree; traced).
+        plant_params: the plant's parameters; default ``plant.init_params()``.
+        reference: per-step reference (leaves with a leading axis ``N``); default
+            ``plant.reference()``.
+        dt: step length (s); default ``plant.dt``.
+        state0: initial state; default ``plant.initial_state()``.
+        noise: measurement noise (``dynamics.noise``), or ``None``.
+        key: PRNG key for the noise; required with noise.
+        truncate: stop the gradient through the state every ``truncate`` steps.
+
+    Returns:
+        The ``Run``.
+
+    Raises:
+        ValueError: a bad plant, controller, reference, state, ``dt``, noise or
+            truncation, or a controller whose command does not have
+            ``plant.command_shape``; in Python, before anything is traced.
+    """
+    return _run(
+        plant,
+        controller,
+        params,
+        plant_params,
+        reference,
+        dt,
+        state0,
+        noise,
+        key,
+        truncate,
+        True,
+    )
+
+
+def closed_loop_cost(
+    plant,
+    controller,
+    params,
+    *,
+    plant_params=None,
+    reference=None,
+    dt=None,
+    state0=None,
+    noise: noise_.Noise | None = None,
+    key=None,
+    truncate: int | None = None,
+):
+    """The closed-loop cost: the RMS of ``plant.error`` over the run.
+
+    The same loop as ``closed_loop`` with nothing stored per step: the form a tuner
+    minimises. Arguments as for ``closed_loop``.
+
+    Returns:
+        A scalar, in the unit of the plant's error.
+    """
+    return _run(
+        plant,
+        controller,
+        params,
+        plant_params,
+        reference,
+        dt,
+        state0,
+        noise,
+        key,
+        truncate,
+        False,
+    )
