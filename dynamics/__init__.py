@@ -11,7 +11,9 @@ The public API at a glance::
     report = dyn.metrics(traj)                       # rms, max, std, efforts, ...
     cost = dyn.rollout_cost(controller, params, paths["circular"])   # eq. (3.1c)
 
-    plant = dyn.plants.make("robot", ["path=circular"])   # any plant, by name
+    plant = dyn.plants.make("tank", ["levels=1,2"])      # robot, tank, pendulum
+    system, fuzzy = fj.io.load_fis("tank.fis")             # any fuzzyjax system
+    controller, params = plant.fuzzy_controller(system, fuzzy)
     run = dyn.closed_loop(plant, controller, params)      # one lax.scan
     cost = dyn.closed_loop_cost(plant, controller, params)  # RMS of plant.error
 

@@ -86,3 +86,21 @@ def sample(noise: Noise, key, dtype=None):
 def step_key(key, step):
     """The key of step ``step`` of a rollout seeded with ``key``."""
     return jax.random.fold_in(key, step)
+
+
+def draw(noise: Noise, key, shape=(), dtype=None):
+    """Noise of any shape: ``U(-scale, scale)`` or ``N(0, scale^2)`` per entry.
+
+    Args:
+        noise: the noise model.
+        key: a PRNG key.
+        shape: the draw's shape.
+        dtype: float dtype of the draw.
+    """
+    dtype = jnp.result_type(float) if dtype is None else dtype
+    scale = jnp.asarray(noise.scale, dtype)
+    if noise.kind == "uniform":
+        n = jax.random.uniform(key, shape, dtype, minval=-1.0, maxval=1.0)
+    else:
+        n = jax.random.normal(key, shape, dtype)
+    return scale * n

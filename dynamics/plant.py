@@ -13,8 +13,8 @@ physical parameters, ``plant.init_params()``. At every step ``k`` of
     state    = plant.step(params, state, applied, dt)
 
 Besides those six functions a plant gives its default run: ``initial_state()``,
-``reference()`` (a pytree whose leaves have a leading axis of ``num_steps``) and
-``dt``; ``command_shape`` (what a controller must return); and
+``reference()`` (a pytree whose leaves have a leading axis of ``num_steps``),
+``dt`` and ``duration``; ``command_shape`` (what a controller must return); and
 ``fuzzy_controller(system)``, which wraps a fuzzyjax system as a controller of
 this plant. The closed-loop cost of a run is the RMS of ``plant.error`` over its
 steps (``dynamics.closed_loop_cost``).
@@ -40,7 +40,11 @@ class Plant(Protocol):
 
     name: str
     dt: float
+    duration: float
     command_shape: tuple[int, ...]
+
+    @property
+    def num_steps(self) -> int: ...
 
     def init_params(self, dtype=None) -> Any: ...
 

@@ -12,10 +12,16 @@ from collections.abc import Mapping, Sequence
 
 from ..plant import options as _options
 from ..plant import parse_options
+from .pendulum import Pendulum as Pendulum
+from .pendulum import balancing_controller as balancing_controller
+from .pendulum import balancing_system as balancing_system
 from .robot import RobotPlant as RobotPlant
+from .tank import Tank as Tank
 
 PLANTS = {
     "robot": RobotPlant,
+    "tank": Tank,
+    "pendulum": Pendulum,
 }
 
 

@@ -66,6 +66,10 @@ class RobotPlant:
         paths_.num_steps(self.duration, self.dt)
         robot_.check_robot(self.init_params())
 
+    @property
+    def num_steps(self) -> int:
+        return paths_.num_steps(self.duration, self.dt)
+
     def init_params(self, dtype=None) -> robot_.Robot:
         """``dynamics.Robot`` (Table III) with this plant's wheel limit and dead
         zone."""
