@@ -2,15 +2,31 @@
 
 The primary method is the centre of gravity sampled on a grid over the output
 universe (``grid``); bisector and mean / smallest / largest of maximum use the same
-samples. Each returns ``default`` where the set is empty (no rule fired), never NaN,
+samples. The grid is computed in float64 from the static universe and rounded once
+to the evaluation dtype (so that ``[0, 10]`` at 101 points holds 8, not 7.9999995).
+
+Smallest and largest of maximum come in two meanings, each by its own name: MATLAB's
+``som`` / ``lom`` take the maximum point of smallest / largest *absolute value* (ties:
+the lower point), fuzzylite's ``leftmost_maximum`` / ``rightmost_maximum`` the
+leftmost / rightmost maximum point. ``.fis`` files load with the first, ``.fll`` with
+the second. Each returns ``default`` where the set is empty (no rule fired), never NaN,
 and its gradients are finite there too.
 """
 
 from __future__ import annotations
 
 import jax.numpy as jnp
+import numpy as np
 
-MAMDANI_DEFUZZIFIERS = ("centroid", "bisector", "mom", "som", "lom")
+MAMDANI_DEFUZZIFIERS = (
+    "centroid",
+    "bisector",
+    "mom",
+    "som",
+    "lom",
+    "leftmost_maximum",
+    "rightmost_maximum",
+)
 SUGENO_DEFUZZIFIERS = ("weighted_average", "weighted_sum")
 
 # Below this total membership an aggregated set counts as empty.
@@ -23,11 +39,14 @@ def grid(universe: tuple[float, float], resolution: int, rule: str = "endpoints"
     ``"endpoints"``: ``resolution`` points from lo to hi inclusive (MATLAB, simpful).
     ``"midpoints"``: the centres of ``resolution`` equal cells (fuzzylite's centroid).
     """
-    lo, hi = universe
-    k = jnp.arange(resolution)
+    lo, hi = (float(u) for u in universe)
+    k = np.arange(resolution, dtype=np.float64)
     if rule == "midpoints":
-        return lo + (hi - lo) * (k + 0.5) / resolution
-    return lo + (hi - lo) * k / (resolution - 1)
+        z = lo + (hi - lo) * (k + 0.5) / resolution
+    else:
+        z = lo + (hi - lo) * k / (resolution - 1)
+        z[-1] = hi
+    return jnp.asarray(z)  # float64 rounded once to JAX's default float
 
 
 def _safe_ratio(num, den, default):
@@ -64,11 +83,27 @@ def mean_of_maximum(membership, z, default):
 
 
 def smallest_of_maximum(membership, z, default):
+    """MATLAB's ``som``: the maximum point of smallest absolute value."""
+    empty, at_peak = _maxima(membership)
+    key = jnp.where(at_peak, jnp.abs(z), jnp.inf)
+    return jnp.where(empty, default, z[jnp.argmin(key, axis=-1)])
+
+
+def largest_of_maximum(membership, z, default):
+    """MATLAB's ``lom``: the maximum point of largest absolute value."""
+    empty, at_peak = _maxima(membership)
+    key = jnp.where(at_peak, jnp.abs(z), -1.0)
+    return jnp.where(empty, default, z[jnp.argmax(key, axis=-1)])
+
+
+def leftmost_maximum(membership, z, default):
+    """fuzzylite's SmallestOfMaximum: the leftmost maximum point."""
     empty, at_peak = _maxima(membership)
     return jnp.where(empty, default, z[jnp.argmax(at_peak, axis=-1)])
 
 
-def largest_of_maximum(membership, z, default):
+def rightmost_maximum(membership, z, default):
+    """fuzzylite's LargestOfMaximum: the rightmost maximum point."""
     empty, at_peak = _maxima(membership)
     last = z.shape[0] - 1 - jnp.argmax(at_peak[..., ::-1], axis=-1)
     return jnp.where(empty, default, z[last])
@@ -80,6 +115,8 @@ MAMDANI = {
     "mom": mean_of_maximum,
     "som": smallest_of_maximum,
     "lom": largest_of_maximum,
+    "leftmost_maximum": leftmost_maximum,
+    "rightmost_maximum": rightmost_maximum,
 }
 
 

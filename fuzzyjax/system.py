@@ -63,7 +63,9 @@ class FuzzySystem:
         implication: ``"min"`` (clipping) or ``"product"`` (scaling); Mamdani only.
         aggregation: ``"max"``, ``"sum"`` or ``"probor"``; Mamdani only.
         defuzzifier: Mamdani ``"centroid"``, ``"bisector"``, ``"mom"``, ``"som"``,
-            ``"lom"``; Sugeno ``"weighted_average"`` or ``"weighted_sum"``.
+            ``"lom"`` (MATLAB's: smallest / largest absolute value),
+            ``"leftmost_maximum"``, ``"rightmost_maximum"`` (fuzzylite's); Sugeno
+            ``"weighted_average"`` or ``"weighted_sum"``.
         resolution: number of samples of each output universe (Mamdani).
         grid: ``"endpoints"`` (lo..hi inclusive) or ``"midpoints"`` (cell centres,
             fuzzylite's centroid).

@@ -74,7 +74,7 @@ def reference(system, params, x):
         grid = (
             lo + (hi - lo) * (np.arange(n) + 0.5) / n
             if system.grid == "midpoints"
-            else np.linspace(lo, hi, n)
+            else lo + (hi - lo) * np.arange(n) / (n - 1)  # (MATLAB's linspace)
         )
         mu = np.array([degree(var, t, grid, params.outputs) for t in terms])  # (R_o, G)
         for b in range(len(x)):
@@ -98,8 +98,14 @@ def defuzzify_reference(method, agg, grid, default):
     if method == "bisector":
         c = np.cumsum(agg)
         return grid[np.nonzero(c >= c[-1] / 2)[0][0]]
-    top = np.nonzero(agg >= agg.max() * (1 - 1e-6))[0]
-    return {"mom": grid[top].mean(), "som": grid[top[0]], "lom": grid[top[-1]]}[method]
+    top = grid[np.nonzero(agg >= agg.max() * (1 - 1e-6))[0]]
+    return {
+        "mom": top.mean(),
+        "som": top[np.argmin(np.abs(top))],  # MATLAB: smallest absolute value
+        "lom": top[np.argmax(np.abs(top))],
+        "leftmost_maximum": top[0],  # fuzzylite
+        "rightmost_maximum": top[-1],
+    }[method]
 
 
 def random_system(seed, **options):
@@ -177,7 +183,7 @@ def test_mamdani_matches_rule_by_rule_reference(and_, or_, imp, agg):
             np.testing.assert_array_equal(a, b)
 
 
-@pytest.mark.parametrize("method", ["centroid", "bisector", "mom", "som", "lom"])
+@pytest.mark.parametrize("method", fj.defuzzify.MAMDANI_DEFUZZIFIERS)
 @pytest.mark.parametrize("grid", ["endpoints", "midpoints"])
 def test_defuzzifiers_match_reference(method, grid):
     with jax.enable_x64(True):

@@ -28,6 +28,16 @@ def without_units(system):
     return replace(system, inputs=strip(system.inputs), outputs=strip(system.outputs))
 
 
+# fuzzylite's smallest / largest of maximum are the leftmost / rightmost maximum
+FLL_DEFUZZIFIERS = (
+    "centroid",
+    "bisector",
+    "mom",
+    "leftmost_maximum",
+    "rightmost_maximum",
+)
+
+
 def assert_round_trip(system, params, loaded):
     baked = without_units(bake(system, params, "test"))
     assert loaded[0] == baked
@@ -84,7 +94,12 @@ def test_random_systems_round_trip(seed):
     rng = np.random.default_rng(seed)
     kind = "mamdani" if seed % 3 else "sugeno"
     system, params = random_system(
-        rng, kind, shapes=ALL_SHAPES, defaults=True, sugeno_operators=False
+        rng,
+        kind,
+        shapes=ALL_SHAPES,
+        defaults=True,
+        sugeno_operators=False,
+        defuzzifiers=FLL_DEFUZZIFIERS,
     )
     assert_round_trip(system, params, fllio.loads(fllio.dumps(system, params)))
 

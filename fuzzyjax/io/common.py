@@ -190,7 +190,42 @@ def text_of(text, source: str) -> str:
 
 def write_text(path, text: str) -> None:
     """Write ``text`` to ``path`` (UTF-8, ``\\n`` line ends), whole or not at all."""
+    try:
+        data = text.encode("utf-8")
+    except UnicodeEncodeError as e:
+        raise ValueError(
+            f"cannot write {Path(path).name}: the text holds {text[e.start]!r}, which "
+            "is not a Unicode character (a lone surrogate) and cannot be encoded"
+        ) from None
     p = Path(path)
     tmp = p.with_name(p.name + ".tmp")
-    tmp.write_text(text, encoding="utf-8", newline="\n")
+    tmp.write_bytes(data)
     tmp.replace(p)
+
+
+# On a universe of one sign, MATLAB's som / lom (smallest / largest absolute value)
+# are fuzzylite's leftmost / rightmost maximum, or the other way round.
+_AS_POSITIONS = {"som": "leftmost_maximum", "lom": "rightmost_maximum"}
+_AS_ABSOLUTE = {v: k for k, v in _AS_POSITIONS.items()}
+_MIRROR = {
+    "som": "lom",
+    "lom": "som",
+    "leftmost_maximum": "rightmost_maximum",
+    "rightmost_maximum": "leftmost_maximum",
+}
+
+
+def maximum_as(defuzzifier: str, universe, meaning: str) -> str | None:
+    """The same defuzzifier in the other meaning of smallest / largest of maximum
+    (``meaning``: ``"absolute"`` for MATLAB's, ``"position"`` for fuzzylite's) on
+    ``universe``, or ``None`` where the universe holds both signs and the two differ.
+    Other defuzzifiers are returned as they are."""
+    table = _AS_POSITIONS if meaning == "position" else _AS_ABSOLUTE
+    if defuzzifier not in _MIRROR or defuzzifier in table.values():
+        return defuzzifier
+    lo, hi = universe
+    if lo >= 0:
+        return table[defuzzifier]
+    if hi <= 0:
+        return table[_MIRROR[defuzzifier]]
+    return None

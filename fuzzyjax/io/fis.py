@@ -87,6 +87,7 @@ from .common import (
     FormatError,
     bake,
     lines,
+    maximum_as,
     number,
     parse_number,
     read_source,
@@ -716,6 +717,19 @@ def _inverse(table: dict, value: str, what: str) -> str:
     _refuse(f"{what} {value!r} has no .fis name")
 
 
+def _matlab_method(s: FuzzySystem) -> str:
+    """The defuzzifier by MATLAB's name: fuzzylite's leftmost / rightmost maximum
+    become som / lom where every output range has one sign."""
+    methods = {maximum_as(s.defuzzifier, v.universe, "absolute") for v in s.outputs}
+    if len(methods) != 1 or None in methods:
+        _refuse(
+            f"defuzzifier {s.defuzzifier!r} (fuzzylite's, by position) differs from "
+            "MATLAB's som / lom (by absolute value) on outputs whose ranges hold both "
+            "signs or differ in sign"
+        )
+    return methods.pop()
+
+
 def dumps(system: FuzzySystem, params: Params, *, fuzzylite_mfs: bool = False) -> str:
     """The .fis text of ``system`` with the values in ``params`` (see ``save_fis``)."""
     s = bake(system, params, ".fis")
@@ -745,7 +759,7 @@ def dumps(system: FuzzySystem, params: Params, *, fuzzylite_mfs: bool = False) -
         f"OrMethod='{_inverse(_OR, s.or_method, 'or_method')}'",
         f"ImpMethod='{_inverse(_IMP, s.implication, 'implication')}'",
         f"AggMethod='{_inverse(_AGG, s.aggregation, 'aggregation')}'",
-        f"DefuzzMethod='{_inverse(_DEFUZZ[s.kind], s.defuzzifier, 'defuzzifier')}'",
+        f"DefuzzMethod='{_inverse(_DEFUZZ[s.kind], _matlab_method(s), 'defuzzifier')}'",
     ]
     for label, variables in (("Input", s.inputs), ("Output", s.outputs)):
         for i, v in enumerate(variables, start=1):

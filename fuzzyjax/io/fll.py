@@ -88,6 +88,7 @@ from .common import (
     FormatError,
     bake,
     lines,
+    maximum_as,
     number,
     parse_number,
     read_source,
@@ -128,8 +129,8 @@ _INTEGRAL = {
     "Centroid": "centroid",
     "Bisector": "bisector",
     "MeanOfMaximum": "mom",
-    "SmallestOfMaximum": "som",
-    "LargestOfMaximum": "lom",
+    "SmallestOfMaximum": "leftmost_maximum",
+    "LargestOfMaximum": "rightmost_maximum",
 }
 _WEIGHTED = {"WeightedAverage": "weighted_average", "WeightedSum": "weighted_sum"}
 DEFAULT_RESOLUTION = 100  # fuzzylite's, when a defuzzifier names none
@@ -678,7 +679,7 @@ class _Reader:
                 value, line = rb.keys["activation"]
                 if value in _TNORMS and "implication" not in rb.keys:
                     implication_keys = ("activation",)  # fuzzylite 5
-                elif value.split()[0] != "General":
+                elif (value.split() or [""])[0] != "General":
                     self.fail(
                         line,
                         f"activation {value!r} is not supported (only General: "
@@ -892,7 +893,14 @@ def dumps(system: FuzzySystem, params: Params) -> str:
             universe = _widen(universe, s.resolution)
         if mamdani:
             aggregation = _inverse(_AGGREGATIONS, s.aggregation, "aggregation")
-            defuzzifier = f"{_inverse(_INTEGRAL, s.defuzzifier, 'defuzzifier')} "
+            method = maximum_as(s.defuzzifier, v.universe, "position")
+            if method is None:
+                _refuse(
+                    f"defuzzifier {s.defuzzifier!r} (MATLAB's, by absolute value) "
+                    f"differs from fuzzylite's on output {v.name!r}, whose range "
+                    f"{v.universe} holds both signs"
+                )
+            defuzzifier = f"{_inverse(_INTEGRAL, method, 'defuzzifier')} "
             defuzzifier += str(s.resolution)
         else:
             aggregation = "none"

@@ -1,0 +1,121 @@
+"""MATLAB's meaning where it differs from fuzzylite's: som / lom, and the output grid
+built in float64 (MATLAB's double precision) and rounded once."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import fuzzyjax as fj
+from fuzzyjax import defuzzify as dz
+from fuzzyjax.io import fis as fisio
+from fuzzyjax.io import fll as fllio
+
+PLATEAU = """\
+[System]
+Name='plateau'
+Type='mamdani'
+NumInputs=1
+NumOutputs=1
+NumRules=1
+DefuzzMethod='{method}'
+
+[Input1]
+Name='x'
+Range=[0 1]
+NumMFs=1
+MF1='any':'trapmf',[-1 0 1 2]
+
+[Output1]
+Name='y'
+Range=[-1 1]
+NumMFs=1
+MF1='low':'trapmf',[-1 -0.8 -0.2 0]
+
+[Rules]
+1, 1 (1) : 1
+"""
+
+
+@pytest.mark.parametrize("method, expected", [("som", -0.2), ("lom", -0.8)])
+def test_fis_som_lom_are_matlabs_smallest_largest_absolute_value(method, expected):
+    system, params = fisio.loads(PLATEAU.format(method=method))
+    assert system.defuzzifier == method
+    y = float(fj.evaluate(system, params, jnp.array([[0.5]]))[0, 0])
+    assert y == pytest.approx(expected, abs=1e-6)
+
+
+@pytest.mark.parametrize(
+    "name, ours, expected",
+    [
+        ("SmallestOfMaximum", "leftmost_maximum", -0.8),
+        ("LargestOfMaximum", "rightmost_maximum", -0.2),
+    ],
+)
+def test_fll_som_lom_are_fuzzylites_leftmost_rightmost(name, ours, expected):
+    system, params = fisio.loads(PLATEAU.format(method="centroid"))
+    text = fllio.dumps(system, params).replace("Centroid 101", f"{name} 101")
+    system, params = fllio.loads(text)
+    assert system.defuzzifier == ours
+    y = float(fj.evaluate(system, params, jnp.array([[0.5]]))[0, 0])
+    assert y == pytest.approx(expected, abs=1e-6)
+
+
+def test_the_other_meaning_is_refused_on_save_with_its_name():
+    system, params = fisio.loads(PLATEAU.format(method="som"))
+    with pytest.raises(ValueError, match="'som' .* holds both signs"):
+        fllio.dumps(system, params)
+    left = replace(system, defuzzifier="leftmost_maximum")
+    with pytest.raises(ValueError, match="'leftmost_maximum' .* both signs"):
+        fisio.dumps(left, params)
+
+
+@pytest.mark.parametrize(
+    "universe, ours, theirs",
+    [
+        ((0.0, 1.0), "som", "SmallestOfMaximum"),
+        ((0.0, 1.0), "lom", "LargestOfMaximum"),
+        ((-1.0, 0.0), "som", "LargestOfMaximum"),
+        ((-1.0, 0.0), "lom", "SmallestOfMaximum"),
+    ],
+)
+def test_on_one_sign_each_meaning_is_written_as_the_other(universe, ours, theirs):
+    system, params = fisio.loads(
+        PLATEAU.format(method=ours).replace("Range=[-1 1]", f"Range={list(universe)}")
+    )
+    text = fllio.dumps(system, params)
+    assert f"defuzzifier: {theirs} " in text
+    back = fllio.loads(text)
+    x = jnp.array([[0.5]])
+    np.testing.assert_array_equal(fj.evaluate(*back, x), fj.evaluate(system, params, x))
+    assert f"DefuzzMethod='{ours}'" in fisio.dumps(*back)
+
+
+def test_ties_in_absolute_value_take_the_lower_point_as_matlab():
+    z = dz.grid((-1.0, 1.0), 5)
+    mu = jnp.array([1.0, 0.0, 0.0, 0.0, 1.0])  # maxima at -1 and 1
+    assert float(dz.smallest_of_maximum(mu, z, 0.0)) == -1.0
+    assert float(dz.largest_of_maximum(mu, z, 0.0)) == -1.0
+    mu = jnp.array([0.0, 1.0, 1.0, 1.0, 0.0])  # -0.5, 0, 0.5
+    assert float(dz.smallest_of_maximum(mu, z, 0.0)) == 0.0
+    assert float(dz.largest_of_maximum(mu, z, 0.0)) == -0.5
+
+
+def test_grid_is_built_in_float64_and_rounded_once():
+    z = np.asarray(dz.grid((0.0, 10.0), 101))
+    assert z.dtype == np.float32 and z[80] == 8.0  # not 7.9999995
+    exact = np.linspace(0.0, 10.0, 101)
+    np.testing.assert_array_equal(z, exact.astype(np.float32))
+    assert z[-1] == 10.0
+    with jax.enable_x64(True):
+        z64 = np.asarray(dz.grid((-1.0, 3.0), 1001))
+        assert z64.dtype == np.float64
+        # MATLAB's linspace: d1 + (0:n1) .* (d2 - d1) / n1
+        matlab = -1.0 + np.arange(1001) * 4.0 / 1000
+        np.testing.assert_array_equal(z64, matlab)
+    mid = np.asarray(dz.grid((0.0, 1.0), 4, "midpoints"))
+    np.testing.assert_array_equal(mid, np.float32([0.125, 0.375, 0.625, 0.875]))
