@@ -1,0 +1,215 @@
+"""An independent evaluation of MATLAB .fis files with MATLAB's semantics, in numpy
+float64, for the corpus test: its own reader of the file (not fuzzyjax's), the
+membership functions as MATLAB's Fuzzy Logic Toolbox defines them (``trimf``,
+``trapmf``, ``gaussmf``, ``gauss2mf``, ``gbellmf``, ``sigmf``, ``smf``, ``zmf``,
+``pimf``, ``dsigmf``, ``psigmf``), rules by index, ``evalfis``'s 101-point output grid
+and its defuzzifiers (``defuzz``), the range midpoint where nothing fires."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+
+def read(text: str) -> dict:
+    """Sections of a .fis text: ``{"system": {...}, "inputs": [...], "outputs":
+    [...], "rules": [[...], ...]}`` (values as written)."""
+    sections, current, rules = {}, None, []
+    for raw in re.split(r"\r\n|\r|\n", text):
+        line = raw.strip()
+        if not line or line[0] in "%#":
+            continue
+        m = re.fullmatch(r"\[(\w+?)(\d*)\]", line)
+        if m:
+            current = (m.group(1).lower(), int(m.group(2) or 0))
+            sections[current] = {}
+            continue
+        if current[0] == "rules":
+            nums = [float(v) for v in re.findall(r"-?\d+(?:\.\d*)?(?:e-?\d+)?", line)]
+            rules.append(nums)
+            continue
+        key, _, value = line.partition("=")
+        sections[current][key.strip().lower()] = value.strip()
+    system = sections[("system", 0)]
+
+    def variable(kind, i):
+        s = sections[(kind, i)]
+        mfs = []
+        for k in range(1, int(s["nummfs"]) + 1):
+            m = re.fullmatch(r"'(.*)'\s*:\s*'(\w+)'\s*,\s*\[(.*)\]", s[f"mf{k}"])
+            params = [float(v) for v in m.group(3).replace(",", " ").split()]
+            mfs.append((m.group(2).lower(), np.array(params)))
+        lo, hi = (float(v) for v in s["range"].strip("[]").replace(",", " ").split())
+        return (lo, hi), mfs
+
+    n_in, n_out = int(system["numinputs"]), int(system["numoutputs"])
+    return {
+        "system": {k: v.strip("'").lower() for k, v in system.items()},
+        "inputs": [variable("input", i) for i in range(1, n_in + 1)],
+        "outputs": [variable("output", i) for i in range(1, n_out + 1)],
+        "rules": rules,
+    }
+
+
+def _smf(x, a, b):
+    if a >= b:
+        return (x >= (a + b) / 2).astype(float)
+    y = np.zeros_like(x)
+    m = (a + b) / 2
+    y = np.where((a < x) & (x <= m), 2 * ((x - a) / (b - a)) ** 2, y)
+    y = np.where((m < x) & (x <= b), 1 - 2 * ((b - x) / (b - a)) ** 2, y)
+    return np.where(x > b, 1.0, y)
+
+
+def _zmf(x, a, b):
+    if a >= b:
+        return (x <= (a + b) / 2).astype(float)
+    y = np.ones_like(x)
+    m = (a + b) / 2
+    y = np.where((a < x) & (x <= m), 1 - 2 * ((x - a) / (b - a)) ** 2, y)
+    y = np.where((m < x) & (x <= b), 2 * ((b - x) / (b - a)) ** 2, y)
+    return np.where(x > b, 0.0, y)
+
+
+def _sig(x, a, c):
+    return 1.0 / (1.0 + np.exp(-a * (x - c)))
+
+
+def mf(kind: str, x, p):
+    """MATLAB's membership function ``kind`` with parameters ``p`` at ``x``."""
+    x = np.asarray(x, float)
+    if kind == "trimf":
+        a, b, c = p
+        y = np.zeros_like(x)
+        if a != b:
+            y = np.where((a < x) & (x < b), (x - a) / (b - a), y)
+        if b != c:
+            y = np.where((b < x) & (x < c), (c - x) / (c - b), y)
+        return np.where(x == b, 1.0, y)
+    if kind == "trapmf":
+        a, b, c, d = p
+        y1 = np.where(x >= b, 1.0, 0.0)
+        if a != b:
+            y1 = np.where((a <= x) & (x < b), (x - a) / (b - a), y1)
+        y2 = np.where(x <= c, 1.0, 0.0)
+        if c != d:
+            y2 = np.where((c < x) & (x <= d), (d - x) / (d - c), y2)
+        return np.minimum(y1, y2)
+    if kind == "gaussmf":
+        sigma, c = p
+        return np.exp(-((x - c) ** 2) / (2 * sigma**2))
+    if kind == "gauss2mf":
+        s1, c1, s2, c2 = p
+        y1 = np.where(x <= c1, np.exp(-((x - c1) ** 2) / (2 * s1**2)), 1.0)
+        y2 = np.where(x >= c2, np.exp(-((x - c2) ** 2) / (2 * s2**2)), 1.0)
+        return y1 * y2
+    if kind == "gbellmf":
+        a, b, c = p
+        return 1.0 / (1.0 + np.abs((x - c) / a) ** (2 * b))
+    if kind == "sigmf":
+        return _sig(x, *p)
+    if kind == "dsigmf":
+        return np.abs(_sig(x, p[0], p[1]) - _sig(x, p[2], p[3]))
+    if kind == "psigmf":
+        return _sig(x, p[0], p[1]) * _sig(x, p[2], p[3])
+    if kind == "smf":
+        return _smf(x, *p)
+    if kind == "zmf":
+        return _zmf(x, *p)
+    if kind == "pimf":
+        return _smf(x, p[0], p[1]) * _zmf(x, p[2], p[3])
+    raise ValueError(kind)
+
+
+def _defuzz(z, mu, method):
+    if method == "centroid":
+        return float(np.sum(mu * z) / np.sum(mu))
+    if method == "bisector":
+        half, area = np.sum(mu) / 2, np.cumsum(mu)
+        return float(z[np.argmax(area >= half)])
+    top = z[mu == mu.max()]
+    if method == "mom":
+        return float(np.mean(top))
+    if method == "som":
+        return float(top[np.argmin(np.abs(top))])
+    if method == "lom":
+        return float(top[np.argmax(np.abs(top))])
+    raise ValueError(method)
+
+
+def evalfis(fis: dict, x, points: int = 101):
+    """Outputs for each row of ``x`` (shape ``(B, n_inputs)``), MATLAB's way."""
+    s = fis["system"]
+    kind = s.get("type", "mamdani")
+    sugeno = kind == "sugeno"
+    defaults = {
+        "andmethod": "prod" if sugeno else "min",
+        "ormethod": "probor" if sugeno else "max",
+        "impmethod": "prod" if sugeno else "min",
+        "aggmethod": "sum" if sugeno else "max",
+        "defuzzmethod": "wtaver" if sugeno else "centroid",
+    }
+    m = {k: s.get(k, v) for k, v in defaults.items()}
+    n_in, n_out = len(fis["inputs"]), len(fis["outputs"])
+    x = np.asarray(x, float)
+    out = np.zeros((len(x), n_out))
+    for b, row in enumerate(x):
+        strengths = []
+        for rule in fis["rules"]:
+            ins, w, conn = rule[:n_in], rule[n_in + n_out], rule[n_in + n_out + 1]
+            degrees = []
+            for (_, mfs), v, k in zip(fis["inputs"], row, ins, strict=True):
+                if k == 0:
+                    continue
+                kind_k, p = mfs[int(abs(k)) - 1]
+                mu = float(mf(kind_k, np.array([v]), p)[0])
+                degrees.append(1 - mu if k < 0 else mu)
+            if conn == 1:
+                f = min(degrees) if m["andmethod"] == "min" else float(np.prod(degrees))
+            elif m["ormethod"] == "max":
+                f = max(degrees)
+            else:
+                f = 1 - float(np.prod([1 - d for d in degrees]))
+            strengths.append(w * f)
+        for o, ((lo, hi), mfs) in enumerate(fis["outputs"]):
+            picks = [
+                (f, int(rule[n_in + o]))
+                for f, rule in zip(strengths, fis["rules"], strict=True)
+                if rule[n_in + o] != 0
+            ]
+            if sugeno:
+                w = np.array([f for f, _ in picks])
+                values = []
+                for _, k in picks:
+                    kind_k, p = mfs[k - 1]
+                    values.append(
+                        p[0] if kind_k == "constant" else p[:-1] @ row + p[-1]
+                    )
+                total = w.sum()
+                if m["defuzzmethod"] == "wtsum":
+                    out[b, o] = (
+                        float(w @ np.array(values)) if total > 0 else 0.5 * (lo + hi)
+                    )
+                else:
+                    out[b, o] = (
+                        float(w @ np.array(values)) / total
+                        if total > 0
+                        else 0.5 * (lo + hi)
+                    )
+                continue
+            z = lo + (hi - lo) * np.arange(points) / (points - 1)
+            agg = np.zeros(points)
+            for f, k in picks:
+                set_ = mf(mfs[k - 1][0], z, mfs[k - 1][1])
+                implied = np.minimum(f, set_) if m["impmethod"] == "min" else f * set_
+                if m["aggmethod"] == "max":
+                    agg = np.maximum(agg, implied)
+                elif m["aggmethod"] == "sum":
+                    agg = agg + implied
+                else:
+                    agg = agg + implied - agg * implied
+            out[b, o] = (
+                _defuzz(z, agg, m["defuzzmethod"]) if agg.sum() > 0 else 0.5 * (lo + hi)
+            )
+    return out

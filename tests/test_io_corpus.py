@@ -1,0 +1,79 @@
+"""Real MATLAB .fis files from public repositories (``tests/corpus/fis``, origins in
+``tests/corpus/MANIFEST.csv``): each well-formed one loads and agrees with an
+independent evaluation with MATLAB's semantics (``tests/matlab_reference.py``: its
+own reader, MATLAB's membership functions, ``evalfis``'s 101-point grid) within 1e-6
+of each output's range in float64 and 1 % in float32; each malformed one is refused
+with its file and line."""
+
+from __future__ import annotations
+
+import csv
+import pathlib
+import warnings
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from matlab_reference import evalfis, read
+
+import fuzzyjax as fj
+from fuzzyjax.io import FormatError, load_fis
+
+CORPUS = pathlib.Path(__file__).parent / "corpus"
+with open(CORPUS / "MANIFEST.csv", newline="", encoding="utf-8") as f:
+    MANIFEST = list(csv.DictReader(f))
+WELL_FORMED = [r for r in MANIFEST if r["class"] in ("loads", "refused")]
+ROWS = 120
+
+
+def test_the_manifest_names_every_file_and_its_origin():
+    files = sorted(p.name for p in (CORPUS / "fis").glob("*.fis"))
+    assert files == sorted(r["file"] for r in MANIFEST)
+    for r in MANIFEST:
+        assert r["repository"].count("/") == 1 and len(r["commit"]) == 40
+        assert r["class"] in ("loads", "refused", "malformed", "nonstandard")
+
+
+def test_load_fraction_of_well_formed_files():
+    loaded = [r for r in WELL_FORMED if r["class"] == "loads"]
+    assert len(WELL_FORMED) >= 20
+    assert len(loaded) / len(WELL_FORMED) >= 0.95
+
+
+def inputs_of(system, seed=0):
+    lo = np.array([v.universe[0] for v in system.inputs])
+    hi = np.array([v.universe[1] for v in system.inputs])
+    return np.random.default_rng(seed).uniform(lo, hi, (ROWS, len(lo)))
+
+
+@pytest.mark.parametrize(
+    "row", [r for r in MANIFEST if r["class"] == "loads"], ids=lambda r: r["file"]
+)
+def test_file_loads_and_agrees_with_matlab_semantics(row):
+    path = CORPUS / "fis" / row["file"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a well-formed file loads without a guess
+        system, _ = load_fis(path)
+    x = inputs_of(system)
+    want = evalfis(read(path.read_text(encoding="utf-8")), x)
+    span = np.array([v.universe[1] - v.universe[0] for v in system.outputs])
+    with jax.enable_x64(True):
+        got64 = np.asarray(
+            fj.evaluate(system, system.init_params(jnp.float64), jnp.asarray(x))
+        )
+    np.testing.assert_array_less(np.abs(got64 - want) / span, 1e-6)
+    got32 = np.asarray(
+        fj.evaluate(system, system.init_params(jnp.float32), x.astype(np.float32))
+    )
+    np.testing.assert_array_less(np.abs(got32 - want) / span, 1e-2)
+
+
+@pytest.mark.parametrize(
+    "row", [r for r in MANIFEST if r["class"] != "loads"], ids=lambda r: r["file"]
+)
+def test_file_is_refused_with_its_name_and_line(row):
+    path = CORPUS / "fis" / row["file"]
+    with pytest.raises(FormatError) as info:
+        load_fis(path)
+    assert info.value.source == str(path) and info.value.line is not None
