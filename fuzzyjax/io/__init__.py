@@ -5,9 +5,12 @@
 ``params`` (tuned or not). Files that cannot be read raise ``FormatError`` naming the
 file, the line and what was expected; systems a format cannot express raise
 ``ValueError`` naming the feature, and nothing is written. See ``fuzzyjax.io.fis`` and
-``fuzzyjax.io.fll`` for what each format maps to.
+``fuzzyjax.io.fll`` for what each format maps to. ``save_c`` / ``dumps_c`` export a
+system as dependency-free C99 (``fuzzyjax.io.c``).
 """
 
+from .c import dumps_c as dumps_c
+from .c import save_c as save_c
 from .common import FormatError as FormatError
 from .fis import load_fis as load_fis
 from .fis import save_fis as save_fis

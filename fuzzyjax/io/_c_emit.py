@@ -1,0 +1,435 @@
+"""The C text of an exported system: fuzzification, rule firing, implication,
+aggregation and defuzzification, in the order of operations of ``fj.evaluate``.
+
+The output sets of a Mamdani system depend on the parameters only, so they are
+sampled here, by ``fuzzyjax`` itself, on the grid ``fj.aggregated_output`` reports,
+and written as constant tables; the C code implies, aggregates and defuzzifies on
+them as ``fj.evaluate`` does. The inputs are fuzzified in C (``_c_terms``).
+"""
+
+from __future__ import annotations
+
+import jax
+import numpy as np
+
+from .. import defuzzify as dz
+from .. import firing
+from ..inference import aggregated_output
+from ..membership import membership
+from . import _c_names as names
+from ._c_terms import CType, TermWriter, helper_code
+
+PEAK_SLACK = 1.0 - 1e-6  # as fuzzyjax.defuzzify._maxima: samples at the maximum
+
+
+def _values(block, dtype):
+    return {k: np.asarray(v, dtype) for k, v in block.items()}
+
+
+def _table(ctype: CType, values, indent="    ", per_line=6) -> str:
+    lits = [ctype.literal(v) for v in np.ravel(values)]
+    rows = [", ".join(lits[i : i + per_line]) for i in range(0, len(lits), per_line)]
+    return ",\n".join(indent + r for r in rows)
+
+
+class Writer:
+    """Builds the header and the source of one system."""
+
+    def __init__(self, system, params, prefix, ctype: CType, units, sampled_sets):
+        self.s, self.p, self.prefix, self.t = system, params, prefix, ctype
+        self.units = units or {}
+        self.sampled = sampled_sets  # per output: (grid, {term index: samples})
+        self.terms = TermWriter(ctype)
+        self.in_ids = names.identifiers(v.name for v in system.inputs)
+        self.out_ids = names.identifiers(v.name for v in system.outputs)
+
+    def lit(self, v) -> str:
+        return self.t.literal(v)
+
+    # ------------------------------------------------------------ header
+    def _describe(self, v, index) -> str:
+        unit = self.units.get(v.name)
+        lo, hi = v.universe
+        text = f"{names.comment(v.name)} on [{lo:g}, {hi:g}]"
+        if unit:
+            text += f" {names.comment(unit)}"
+        return f"{text}; terms {names.comment(', '.join(v.term_names))}"
+
+    def header(self) -> str:
+        s, P, T = self.s, self.prefix, self.t.name
+        guard = f"FUZZYJAX_{P}_H"
+        lines = [
+            f"/* {P}: the fuzzy system {names.comment(s.name)}, exported by fuzzyjax.",
+            f" * {s.kind}, {len(s.inputs)} inputs, {len(s.outputs)} outputs, "
+            f"{s.n_rules} rules.",
+            " * Reentrant, no dynamic memory, no writable globals. An input outside",
+            " * its universe is evaluated as it is (as in fuzzyjax); a NaN input",
+            " * matches no term, not even a negated one, so the rules that test it do",
+            " * not fire (with OR their other clauses still can); where no rule fires",
+            " * an output takes its default. The outputs are never NaN. */",
+            f"#ifndef {guard}",
+            f"#define {guard}",
+            "",
+            "#ifdef __cplusplus",
+            'extern "C" {',
+            "#endif",
+            "",
+            f"#define {P}_N_INPUTS {len(s.inputs)}",
+            f"#define {P}_N_OUTPUTS {len(s.outputs)}",
+            f"#define {P}_N_RULES {s.n_rules}",
+            "",
+            "/* Inputs: the order of in[]. */",
+        ]
+        for i, (v, ident) in enumerate(zip(s.inputs, self.in_ids, strict=True)):
+            lines.append(f"#define {P}_IN_{ident} {i} /* {self._describe(v, i)} */")
+        lines.append("/* Outputs: the order of out[]. */")
+        for o, (v, ident) in enumerate(zip(s.outputs, self.out_ids, strict=True)):
+            default = s.default_values()[o]
+            lines.append(
+                f"#define {P}_OUT_{ident} {o} /* {self._describe(v, o)}; "
+                f"default {default:g} */"
+            )
+        lines += [
+            "",
+            "/* The crisp outputs at the crisp inputs. */",
+            f"void {P}_evaluate(const {T} in[{P}_N_INPUTS], {T} out[{P}_N_OUTPUTS]);",
+            "",
+            "/* Each rule's weighted firing strength, in rule order. */",
+            f"void {P}_firing_strengths(const {T} in[{P}_N_INPUTS],",
+            f"    {T} strength[{P}_N_RULES]);",
+            "",
+            "#ifdef __cplusplus",
+            "}",
+            "#endif",
+            "",
+            f"#endif /* {guard} */",
+            "",
+        ]
+        return "\n".join(lines)
+
+    # ------------------------------------------------------------ firing
+    def _firing_body(self) -> list[str]:
+        s, tables, T = self.s, self.s.tables, self.t.name
+        lines = []
+        used_terms = [
+            sorted({int(k) for k in col if k >= 0}) for col in tables.antecedent.T
+        ]
+        for i, v in enumerate(s.inputs):
+            if not used_terms[i]:
+                continue
+            block = _values(self.p.inputs[v.name], self.t.np)
+            lines += [
+                f"    /* {names.comment(v.name)} */",
+                f"    {T} mu{i}[{len(v.terms)}];",
+            ]
+            if tables.negated[:, i].any():
+                lines.append(f"    const int missing{i} = in[{i}] != in[{i}];")
+            lines += [
+                "    {",
+                f"        const {T} x = fj_input(in[{i}]);",
+                "        if (x != x) {",
+            ]
+            lines += [f"            mu{i}[{k}] = {self.lit(0)};" for k in used_terms[i]]
+            lines.append("        } else {")
+            for k in used_terms[i]:
+                t = v.terms[k]
+                expr = self.terms.expression(t.shape, block[t.name], "x")
+                lines.append(
+                    f"            mu{i}[{k}] = {expr}; /* {names.comment(t.name)} */"
+                )
+            lines += ["        }", "    }"]
+        weights = np.clip(np.asarray(self.p.rule_weights, self.t.np), 0, 1)
+        for r, rule in enumerate(s.rules):
+            lines.append(f"    /* {r + 1}. {names.comment(rule)} */")
+            clauses = []
+            for i, k in enumerate(tables.antecedent[r]):
+                if k < 0:
+                    continue
+                m = f"mu{i}[{k}]"
+                if tables.negated[r, i]:
+                    m = f"(missing{i} ? {self.lit(0)} : {self.lit(1)} - {m})"
+                clauses.append(m)
+            lines.append(f"    s = {clauses[0]};")
+            for m in clauses[1:]:
+                lines.append(f"    m = {m};")
+                lines.append(f"    s = {self._connect(bool(tables.is_or[r]))};")
+            lines.append(f"    strength[{r}] = s * {self.lit(weights[r])};")
+        return lines
+
+    def _connect(self, is_or: bool) -> str:
+        if is_or:
+            return "s > m ? s : m" if self.s.or_method == "max" else "s + m - s * m"
+        return "s < m ? s : m" if self.s.and_method == "min" else "s * m"
+
+    def firing_function(self) -> str:
+        P, T = self.prefix, self.t.name
+        body = self._firing_body()
+        needs_m = any(line.startswith("    m = ") for line in body)
+        decl = [f"    {T} s;"] + ([f"    {T} m;"] if needs_m else [])
+        return "\n".join(
+            [
+                f"void {P}_firing_strengths(const {T} in[{P}_N_INPUTS],",
+                f"    {T} strength[{P}_N_RULES])",
+                "{",
+                *decl,
+                *body,
+                "}",
+            ]
+        )
+
+    # ------------------------------------------------------------ outputs
+    def _activations(self, o: int) -> tuple[list[str], list]:
+        plan = firing.items(self.s, o)
+        lines = [f"        {self.t.name} act[{len(plan)}];"]
+        for p, (_, rules) in enumerate(plan):
+            a = f"strength[{rules[0]}]"
+            lines.append(f"        act[{p}] = {a};")
+            for r in rules[1:]:
+                b = f"strength[{r}]"
+                expr = (
+                    f"act[{p}] > {b} ? act[{p}] : {b}"
+                    if self.s.aggregation == "max"
+                    else f"act[{p}] + {b}"
+                )
+                lines.append(f"        act[{p}] = {expr};")
+        return lines, plan
+
+    def tables(self) -> str:
+        """The sampled grids and output sets (Mamdani), as constant tables."""
+        if self.s.kind != "mamdani":
+            return ""
+        P, T, parts = self.prefix, self.t.name, []
+        for o, (z, sets) in enumerate(self.sampled):
+            v = self.s.outputs[o]
+            parts.append(
+                f"/* {names.comment(v.name)}: the {len(z)} samples of "
+                f"[{v.universe[0]:g}, {v.universe[1]:g}] ({self.s.grid}) */\n"
+                f"static const {T} {P}_grid{o}[{len(z)}] = {{\n"
+                f"{_table(self.t, z)}\n}};"
+            )
+            rows = ",\n".join(
+                f"    {{ /* {names.comment(v.terms[k].name)} */\n"
+                f"{_table(self.t, mu, indent='        ')}\n    }}"
+                for k, mu in sets.items()
+            )
+            parts.append(
+                f"/* {names.comment(v.name)}: the output sets on the grid */\n"
+                f"static const {T} {P}_sets{o}[{len(sets)}][{len(z)}] = {{\n"
+                f"{rows}\n}};"
+            )
+        return "\n\n".join(parts)
+
+    def _mamdani_output(self, o: int) -> list[str]:
+        P, T, s = self.prefix, self.t.name, self.s
+        z, sets = self.sampled[o]
+        G = len(z)
+        lines, plan = self._activations(o)
+        row = {k: n for n, k in enumerate(sets)}
+        lines += [
+            f"        static const int set[{len(plan)}] = "
+            f"{{{', '.join(str(row[k]) for k, _ in plan)}}};",
+            f"        {T} agg[{G}];",
+            "        int g, k;",
+            f"        for (g = 0; g < {G}; ++g) {{",
+            f"            agg[g] = {self.lit(0)};",
+            "        }",
+            f"        for (k = 0; k < {len(plan)}; ++k) {{",
+            f"            const {T} a = act[k];",
+            f"            const {T} *mu = {P}_sets{o}[set[k]];",
+            f"            if (a == {self.lit(0)}) {{",
+            "                continue; /* adds exactly nothing */",
+            "            }",
+            f"            for (g = 0; g < {G}; ++g) {{",
+        ]
+        implied = "a < mu[g] ? a : mu[g]" if s.implication == "min" else "a * mu[g]"
+        lines.append(f"                const {T} v = {implied};")
+        combine = {
+            "max": "agg[g] > v ? agg[g] : v",
+            "sum": "agg[g] + v",
+            "probor": "agg[g] + v - agg[g] * v",
+        }[s.aggregation]
+        lines += [f"                agg[g] = {combine};", "            }", "        }"]
+        lines += self._defuzzify(o, G)
+        return lines
+
+    def _defuzzify(self, o: int, G: int) -> list[str]:
+        P, T = self.prefix, self.t.name
+        zt = f"{P}_grid{o}"
+        default = self.lit(self.s.default_values()[o])
+        empty = self.lit(dz.EMPTY)
+        method = self.s.defuzzifier
+        if method == "centroid":
+            return [
+                f"        {{ {T} num = {self.lit(0)}, den = {self.lit(0)};",
+                f"        for (g = 0; g < {G}; ++g) {{",
+                f"            num += agg[g] * {zt}[g];",
+                "            den += agg[g];",
+                "        }",
+                f"        out[{o}] = den <= {empty} ? {default} : num / den; }}",
+            ]
+        if method == "bisector":
+            return [
+                f"        {{ {T} total = {self.lit(0)}, area = {self.lit(0)}, half;",
+                f"        for (g = 0; g < {G}; ++g) {{",
+                "            total += agg[g];",
+                "        }",
+                f"        half = {self.lit(0.5)} * total;",
+                f"        for (g = 0; g < {G} - 1; ++g) {{",
+                "            area += agg[g];",
+                "            if (area >= half) {",
+                "                break;",
+                "            }",
+                "        }",
+                f"        out[{o}] = total <= {empty} ? {default} : {zt}[g]; }}",
+            ]
+        lines = [
+            f"        {{ {T} peak = {self.lit(0)}, cut;",
+            f"        for (g = 0; g < {G}; ++g) {{",
+            "            peak = agg[g] > peak ? agg[g] : peak;",
+            "        }",
+            f"        cut = peak * {self.lit(PEAK_SLACK)};",
+        ]
+        if method == "mom":
+            lines += [
+                f"        {{ {T} sum = {self.lit(0)}; int count = 0;",
+                f"        for (g = 0; g < {G}; ++g) {{",
+                "            if (agg[g] >= cut) {",
+                f"                sum += {zt}[g];",
+                "                ++count;",
+                "            }",
+                "        }",
+                f"        out[{o}] = peak <= {empty} ? {default} : "
+                f"sum / ({T})(count > 0 ? count : 1); }} }}",
+            ]
+        elif method == "som":
+            lines += [
+                f"        for (g = 0; g < {G} - 1 && !(agg[g] >= cut); ++g) {{",
+                "        }",
+                f"        out[{o}] = peak <= {empty} ? {default} : {zt}[g]; }}",
+            ]
+        else:  # lom
+            lines += [
+                f"        for (g = {G} - 1; g > 0 && !(agg[g] >= cut); --g) {{",
+                "        }",
+                f"        out[{o}] = peak <= {empty} ? {default} : {zt}[g]; }}",
+            ]
+        return lines
+
+    def _sugeno_output(self, o: int) -> list[str]:
+        T, s = self.t.name, self.s
+        v = s.outputs[o]
+        block = _values(self.p.outputs[v.name], self.t.np)
+        lines, plan = self._activations(o)
+        lines.append(f"        {T} num = {self.lit(0)}, den = {self.lit(0)};")
+        for p, (k, _) in enumerate(plan):
+            t = v.terms[k]
+            c = block[t.name]
+            if t.shape == "constant":
+                value = self.lit(c[0])
+            else:
+                terms = [f"{self.lit(c[i])} * xs[{i}]" for i in range(len(s.inputs))]
+                value = f"({' + '.join(terms)}) + {self.lit(c[-1])}"
+            lines += [
+                f"        num += act[{p}] * ({value}); /* {names.comment(t.name)} */",
+                f"        den += act[{p}];",
+            ]
+        default, empty = self.lit(s.default_values()[o]), self.lit(dz.EMPTY)
+        if s.defuzzifier == "weighted_average":
+            lines.append(f"        out[{o}] = den <= {empty} ? {default} : num / den;")
+        else:
+            lines.append(f"        out[{o}] = den <= {empty} ? {default} : num;")
+        return lines
+
+    def evaluate_function(self) -> str:
+        P, T, s = self.prefix, self.t.name, self.s
+        lines = [
+            f"void {P}_evaluate(const {T} in[{P}_N_INPUTS], {T} out[{P}_N_OUTPUTS])",
+            "{",
+            f"    {T} strength[{P}_N_RULES];",
+        ]
+        linear = s.kind == "sugeno" and any(
+            v.terms[k].shape == "linear"
+            for o, v in enumerate(s.outputs)
+            for k, _ in firing.items(s, o)
+        )
+        if linear:
+            n = len(s.inputs)
+            lines += [f"    {T} xs[{n}]; /* the inputs, NaN as 0 */", "    int i;"]
+            lines += [
+                f"    for (i = 0; i < {n}; ++i) {{",
+                f"        xs[i] = in[i] != in[i] ? {self.lit(0)} : fj_input(in[i]);",
+                "    }",
+            ]
+        lines.append(f"    {P}_firing_strengths(in, strength);")
+        for o, v in enumerate(s.outputs):
+            lines.append(f"    {{ /* {names.comment(v.name)} */")
+            if not firing.items(s, o):  # no rule concludes on it
+                default = self.lit(s.default_values()[o])
+                lines.append(f"        out[{o}] = {default};")
+            elif s.kind == "mamdani":
+                lines += self._mamdani_output(o)
+            else:
+                lines += self._sugeno_output(o)
+            lines.append("    }")
+        lines.append("}")
+        return "\n".join(lines)
+
+    def source(self, header_name: str) -> str:
+        firing_fn = self.firing_function()
+        evaluate_fn = self.evaluate_function()
+        helpers = self.terms.helpers | {"input"}
+        includes = [f'#include "{header_name}"', "#include <float.h>"]
+        if self.terms.libm or "HUGE_VAL" in firing_fn + evaluate_fn:
+            includes.append("#include <math.h>")
+        s = self.s
+        about = (
+            f"/* {self.prefix}: {s.kind}, AND {s.and_method}, OR {s.or_method}, "
+            + (
+                f"implication {s.implication}, aggregation {s.aggregation}, "
+                f"{s.defuzzifier} on {s.resolution} points ({s.grid})."
+                if s.kind == "mamdani"
+                else f"{s.defuzzifier}."
+            )
+            + " */"
+        )
+        parts = [about, "\n".join(includes)]
+        if helpers:
+            parts.append(helper_code(self.t, helpers))
+        tables = self.tables()
+        if tables:
+            parts.append(tables)
+        parts += [firing_fn, evaluate_fn]
+        return "\n\n".join(parts) + "\n"
+
+
+# Membership on a padded grid, compiled once per shape and size (the samples are the
+# same elementwise operations as in ``fj.evaluate``; the padding is cut off).
+_membership = jax.jit(membership, static_argnums=0)
+
+
+def _sample(shape, z, params):
+    size = -(-len(z) // 256) * 256
+    padded = np.concatenate([z, np.full(size - len(z), z[-1], z.dtype)])
+    return np.asarray(_membership(shape, padded, params))[: len(z)]
+
+
+def sample_output_sets(system, params, ctype: CType):
+    """Per Mamdani output: its grid and the sets its rules conclude, sampled by
+    fuzzyjax in the export's precision."""
+    # The grids as fj.evaluate computes them inside its compiled program (which may
+    # round differently from an eager ``fuzzyjax.defuzzify.grid``).
+    x = np.zeros((1, len(system.inputs)), ctype.np)
+    grids = np.asarray(aggregated_output(system, params, x).grid, ctype.np)
+    result = []
+    for o, v in enumerate(system.outputs):
+        z = grids[o]
+        used = sorted({k for k, _ in firing.items(system, o)})
+        block = params.outputs[v.name]
+        sets = {
+            k: _sample(
+                v.terms[k].shape, z, np.asarray(block[v.terms[k].name], ctype.np)
+            ).astype(ctype.np)
+            for k in used
+        }
+        result.append((z, sets))
+    return result

@@ -1,0 +1,351 @@
+"""The C export (fuzzyjax.io.c) computes what fj.evaluate computes.
+
+Every system below is exported, all of them compiled into one driver per compiler
+and precision (``-Wall -Wextra -Werror -pedantic``, C99 with gcc and clang, C++ with
+g++ and clang++, where installed), and run on ``N_INPUTS`` inputs per system: random
+ones over and beyond the universes, every knot of every input set (and its float
+neighbours), huge values and NaN. Outputs agree with ``fj.evaluate`` within 1e-5 of
+each output's range in float32, and within 1e-12 with ``double`` against float64.
+
+The systems: the paper's controller (published and default peaks), the property
+tests' mixed systems, random Mamdani systems with every shape, operator and
+defuzzifier, random Sugeno systems, the oracle tests' random systems, and every
+fuzzylite example engine that fuzzyjax loads. ``FUZZYJAX_C_SEEDS`` sets the number of
+random systems of each kind (default 3).
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+import subprocess
+from pathlib import Path
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from _c_build import build, c_compilers, compilers, flags
+from test_io_fis import FUZZYLITE_ONLY_SHAPES, MATLAB_SHAPES, random_system
+from test_oracles import random_spec, to_fuzzyjax
+from test_properties import mixed_system
+
+import fuzzyjax as fj
+from fuzzyjax.io import FormatError, load_fll
+
+N_INPUTS = 10_000
+SEEDS = int(os.environ.get("FUZZYJAX_C_SEEDS", "3"))
+FLOAT_TOLERANCE = 1e-5  # of each output's range, float32
+DOUBLE_TOLERANCE = 1e-12  # of each output's range, double against float64
+EPS32, EPS64 = float(np.finfo(np.float32).eps), float(np.finfo(np.float64).eps)
+EXAMPLES = Path(__file__).parents[2] / "shared/oracles/fuzzylite-examples"
+ALL_SHAPES = MATLAB_SHAPES + FUZZYLITE_ONLY_SHAPES
+DEFUZZIFIERS = ("centroid", "bisector", "mom", "som", "lom")
+
+pytestmark = pytest.mark.skipif(
+    not compilers(), reason="no C compiler (gcc, g++, clang, clang++) on this machine"
+)
+
+
+def _examples():
+    """The fuzzylite example engines that fuzzyjax loads."""
+    found = []
+    for path in sorted(EXAMPLES.rglob("*.fll")) if EXAMPLES.is_dir() else []:
+        try:
+            system, _ = load_fll(path)
+        except FormatError:
+            continue
+        found.append((f"fll:{path.relative_to(EXAMPLES).with_suffix('')}", system))
+    return found
+
+
+def _systems():
+    """``{name: system}`` of every case; parameters are the terms' own values."""
+    cases = {}
+    for ops in (
+        dict(and_method="min", or_method="max", implication="min", aggregation="max"),
+        dict(
+            and_method="product",
+            or_method="probor",
+            implication="product",
+            aggregation="sum",
+        ),
+        dict(
+            and_method="min",
+            or_method="max",
+            implication="min",
+            aggregation="probor",
+            defuzzifier="bisector",
+        ),
+    ):
+        cases[f"mixed-{ops['aggregation']}"] = mixed_system(**ops)
+    for seed in range(SEEDS):
+        rng = np.random.default_rng(seed)
+        system, _ = random_system(rng, shapes=ALL_SHAPES, defaults=seed % 2 == 1)
+        cases[f"mamdani{seed}"] = system
+        # every defuzzifier on a random system of its own
+        defuzzifier = DEFUZZIFIERS[seed % len(DEFUZZIFIERS)]
+        system, _ = random_system(rng, shapes=ALL_SHAPES, defuzzifiers=(defuzzifier,))
+        cases[f"mamdani{seed}-{defuzzifier}"] = system
+        system, _ = random_system(rng, kind="sugeno", defaults=seed % 2 == 0)
+        cases[f"sugeno{seed}"] = system
+    for seed in range(3):
+        cases[f"oracle{seed}"] = to_fuzzyjax(random_spec(seed))
+    cases.update(_examples())
+    return cases
+
+
+SYSTEMS = _systems()
+NAMES = ["paper", "paper-default", *SYSTEMS]
+# Built and run as C++ too (the others are compiled as C++ without running).
+CXX_NAMES = ["paper", "mixed-sum", "sugeno1", "fll:mamdani/SimpleDimmer"]
+# Float64 on a few of each kind (each float64 evaluation compiles anew).
+DOUBLE_NAMES = [
+    "paper",
+    "mixed-sum",
+    "mamdani0",
+    "mamdani1-bisector",
+    "sugeno0",
+    "oracle1",
+    "fll:mamdani/SimpleDimmer",
+]
+
+
+def case(name: str, dtype):
+    """``(system, params)`` with parameters of ``dtype``."""
+    if name.startswith("paper"):
+        return fj.presets.paper_controller(optimised=name == "paper", dtype=dtype)
+    system = SYSTEMS[name]
+    return system, system.init_params(dtype)
+
+
+def inputs(system, params, seed: int, n: int = N_INPUTS, dtype=np.float32):
+    """Random, knot, off-universe, huge and NaN inputs, shape ``(n, n_inputs)``."""
+    rng = np.random.default_rng(seed)
+    columns = []
+    for v in system.inputs:
+        lo, hi = v.universe
+        width = hi - lo
+        knots = [lo, hi]
+        for t in v.terms:
+            knots += [float(p) for p in np.asarray(params.inputs[v.name][t.name])]
+        knots = np.asarray([k for k in knots if np.isfinite(k)], dtype)
+        knots = np.concatenate(
+            [knots, np.nextafter(knots, knots + 1), np.nextafter(knots, knots - 1)]
+        )
+        column = rng.uniform(lo - 0.5 * width, hi + 0.5 * width, n).astype(dtype)
+        pick = rng.random(n)
+        column[pick < 0.3] = rng.choice(knots, int((pick < 0.3).sum()))
+        far = (pick >= 0.3) & (pick < 0.34)
+        column[far] = rng.choice([-1e30, 1e30, -1e6, 1e6, lo - 1e3 * width], far.sum())
+        column[(pick >= 0.34) & (pick < 0.355)] = np.nan
+        columns.append(column)
+    return np.stack(columns, axis=-1)
+
+
+@functools.cache
+def reference(name: str, dtype_name: str):
+    """``(x, fj.evaluate(x), fj.firing_strengths(x))`` of one case."""
+    dtype = jnp.float32 if dtype_name == "float" else jnp.float64
+    system, params = case(name, dtype)
+    x = inputs(system, params, seed=NAMES.index(name), dtype=np.dtype(dtype))
+    y = np.asarray(fj.evaluate(system, params, x))
+    assert np.isfinite(y).all()
+    return x, y
+
+
+def _drivers(tmp_path_factory, dtype_name, names, dtype):
+    """Drivers built by the C compilers for every case, and by the C++ compilers
+    for ``CXX_NAMES`` (every source compiles as C++: ``test_compiles_as_cxx``)."""
+    found = {}
+    for compiler in compilers():
+        subset = [n for n in names if n in CXX_NAMES or not compiler.endswith("++")]
+        folder = tmp_path_factory.mktemp(f"{dtype_name}-{compiler}")
+        driver = build([case(n, dtype) for n in subset], dtype_name, compiler, folder)
+        found[compiler] = (driver, subset)
+    return found
+
+
+@pytest.fixture(scope="module")
+def float_drivers(tmp_path_factory):
+    return _drivers(tmp_path_factory, "float", NAMES, jnp.float32)
+
+
+@pytest.fixture(scope="module")
+def double_drivers(tmp_path_factory):
+    with jax.enable_x64(True):
+        return _drivers(tmp_path_factory, "double", DOUBLE_NAMES, jnp.float64)
+
+
+def _aggregated(system, params, x):
+    """fuzzyjax's aggregated output sets at rows ``x`` (padded: one compile)."""
+    n = len(x)
+    padded = np.concatenate([x, np.zeros((-n % 256, x.shape[1]), x.dtype)])
+    sets = fj.aggregated_output(system, params, padded)
+    return np.asarray(sets.membership, np.float64)[:n], np.asarray(sets.grid)
+
+
+def _valid_choice(method, mu, z, got, slack):
+    """Whether ``got`` is what ``method`` picks on ``mu`` with every comparison
+    loosened by ``slack`` (relative): a tie that rounding may break either way."""
+    total, peak = mu.sum(), mu.max()
+    k = int(np.argmin(np.abs(z - got)))
+    if method == "bisector":
+        area, half = np.cumsum(mu), 0.5 * total
+        return area[k] >= half * (1 - slack) and (
+            k == 0 or area[k - 1] <= half * (1 + slack)
+        )
+    cut = peak * (1.0 - 1e-6)
+    loose, strict = mu >= cut * (1 - slack), mu >= cut * (1 + slack)
+    if method == "som":
+        return loose[k] and not strict[:k].any()
+    if method == "lom":
+        return loose[k] and not strict[k + 1 :].any()
+    means = [z[m].mean() for m in (loose, strict) if m.any()]
+    return min(means) - slack <= got <= max(means) + slack
+
+
+def _compare(system, params, x, y_c, y_ref, tolerance, eps, label):
+    """``y_c`` within ``tolerance`` of each output's range of ``y_ref``, except where
+    the reference is ill-conditioned, as its own rounding bounds it:
+
+    - a centroid: ``sum(mu z)`` rounds relative to ``|z|``, so the tolerance is of
+      ``max(range, |universe end|)``; and a centroid of a set whose total
+      membership is tiny: XLA rounds the grid inside its fused kernel differently
+      from the grid it reports (by up to ~5e-7 in float32), so the sets' feet
+      differ by ``delta`` of that order and the centroid by
+      ``delta * range / total``;
+    - ties of bisector, mom, som and lom, which rounding breaks either way: the C
+      choice must be a valid one on fuzzyjax's own aggregated set;
+    - Sugeno weighted averages of large consequent values (far-off inputs), which
+      cancel: within ``eps`` times the largest value.
+    """
+    ranges = np.array([v.universe[1] - v.universe[0] for v in system.outputs])
+    if system.kind == "mamdani" and system.defuzzifier == "centroid":
+        # sum(mu z) rounds relative to |z|, not to the range
+        ranges = np.maximum(ranges, [np.abs(v.universe).max() for v in system.outputs])
+    error = np.abs(y_c.astype(np.float64) - y_ref)
+    bad = np.flatnonzero((error > tolerance * ranges).any(-1))
+    if len(bad) and system.kind == "mamdani":
+        mu, z = _aggregated(system, params, x[bad])
+    elif len(bad):
+        xs = np.where(np.isnan(x[bad]), 0.0, x[bad]).astype(np.float64)
+    for j, r in enumerate(bad):
+        for o, v in enumerate(system.outputs):
+            if error[r, o] <= tolerance * ranges[o]:
+                continue
+            ok = False
+            if system.kind == "mamdani" and system.defuzzifier == "centroid":
+                delta = 8 * eps
+                ok = error[r, o] <= delta * ranges[o] / max(mu[j, o].sum(), 1e-30)
+            elif system.kind == "mamdani":
+                ok = _valid_choice(
+                    system.defuzzifier, mu[j, o], z[o], y_c[r, o], 64 * eps
+                )
+            else:
+                block = params.outputs[v.name]
+                largest = max(
+                    abs(float(np.asarray(block[t.name])[0]))
+                    if t.shape == "constant"
+                    else float(
+                        np.abs(np.asarray(block[t.name], np.float64))
+                        @ np.append(np.abs(xs[j]), 1.0)
+                    )
+                    for t in v.terms
+                )
+                ok = error[r, o] <= tolerance * ranges[o] + 1e2 * eps * largest
+            assert ok, (
+                f"{label}, output {v.name!r}: C {y_c[r, o]!r} vs fuzzyjax "
+                f"{y_ref[r, o]!r} at {x[r]} (row {r}), {error[r, o] / ranges[o]:.2e} "
+                "of the range"
+            )
+
+
+def test_the_cases_cover_every_feature():
+    systems = [case(n, jnp.float32)[0] for n in NAMES]
+    shapes = {t.shape for s in systems for v in s.inputs for t in v.terms}
+    assert set(ALL_SHAPES) <= shapes
+    assert {s.defuzzifier for s in systems} >= set(DEFUZZIFIERS) | {
+        "weighted_average",
+        "weighted_sum",
+    }
+    for attribute, values in (
+        ("and_method", {"min", "product"}),
+        ("or_method", {"max", "probor"}),
+        ("implication", {"min", "product"}),
+        ("aggregation", {"max", "sum", "probor"}),
+        ("grid", {"endpoints", "midpoints"}),
+        ("kind", {"mamdani", "sugeno"}),
+    ):
+        assert {getattr(s, attribute) for s in systems} >= values, attribute
+    tables = [s.tables for s in systems]
+    assert any(t.negated.any() for t in tables)
+    assert any(t.is_or.any() for t in tables)
+    assert any((t.antecedent < 0).any() for t in tables)
+    assert any(s.defaults is not None for s in systems)
+    assert len([n for n in NAMES if n.startswith("fll:")]) > 20
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_float_export_equals_evaluate(name, float_drivers):
+    x, y_ref = reference(name, "float")
+    system, params = case(name, jnp.float32)
+    for compiler, (driver, subset) in float_drivers.items():
+        if name not in subset:
+            continue
+        y_c = driver.run(subset.index(name), x)
+        assert np.isfinite(y_c).all(), compiler
+        _compare(
+            system,
+            params,
+            x,
+            y_c,
+            y_ref,
+            FLOAT_TOLERANCE,
+            EPS32,
+            f"{name} ({compiler})",
+        )
+
+
+@pytest.mark.parametrize("name", DOUBLE_NAMES)
+def test_double_export_equals_float64_evaluate(name, double_drivers):
+    with jax.enable_x64(True):
+        x, y_ref = reference(name, "double")
+        system, params = case(name, jnp.float64)
+        for compiler, (driver, subset) in double_drivers.items():
+            if name not in subset:
+                continue
+            y_c = driver.run(subset.index(name), x)
+            label = f"{name} ({compiler}, double)"
+            _compare(system, params, x, y_c, y_ref, DOUBLE_TOLERANCE, EPS64, label)
+
+
+@pytest.mark.parametrize("name", ["paper", "mixed-sum", "mamdani2", "sugeno1"])
+def test_firing_strengths_equal_fuzzyjax(name, float_drivers):
+    system, params = case(name, jnp.float32)
+    x = inputs(system, params, seed=7, n=2000)
+    expected = np.asarray(fj.firing_strengths(system, params, x))
+    for compiler, (driver, subset) in float_drivers.items():
+        if name not in subset:
+            continue
+        got = driver.run(subset.index(name), x, firing=True)
+        np.testing.assert_allclose(got, expected, rtol=0, atol=1e-6, err_msg=compiler)
+
+
+def test_compiles_as_cxx(float_drivers, tmp_path):
+    """Every exported source compiles as C++ (g++, clang++) with all warnings."""
+    cxx = [c for c in compilers() if c.endswith("++")]
+    if not cxx:
+        pytest.skip("no C++ compiler (g++, clang++) on this machine")
+    folder = next(d for d, n in float_drivers.values() if n == NAMES).binary.parent
+    sources = sorted(str(p) for p in folder.glob("s*.c"))
+    assert len(sources) == len(NAMES)
+    for compiler in cxx:
+        command = [compiler, *flags(compiler), "-fsyntax-only", *sources]
+        done = subprocess.run(command, capture_output=True, text=True)
+        assert done.returncode == 0, done.stderr[-4000:]
+
+
+def test_c_compilers_are_there():
+    """gcc (and clang where installed) compile the export; record which ran."""
+    assert c_compilers(), "no C compiler; the comparison tests above are skipped"
