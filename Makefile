@@ -5,7 +5,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: test reproduce lint benchmark clean
+.PHONY: test reproduce lint benchmark robot-example clean
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -28,6 +28,10 @@ lint: $(STAMP)
 benchmark: $(STAMP)
 	$(PY) benchmarks/fis.py
 	$(PY) benchmarks/rollout.py
+
+# The exported paper controller in closed loop with the robot, in C (prints the RMS).
+robot-example: $(STAMP)
+	$(MAKE) -C examples/robot_controller run PYTHON=$(abspath $(PY))
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis .ruff_cache *.egg-info

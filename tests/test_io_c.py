@@ -40,7 +40,7 @@ DOUBLE_TOLERANCE = 1e-12  # of each output's range, double against float64
 EPS32, EPS64 = float(np.finfo(np.float32).eps), float(np.finfo(np.float64).eps)
 EXAMPLES = Path(__file__).parents[2] / "shared/oracles/fuzzylite-examples"
 ALL_SHAPES = MATLAB_SHAPES + FUZZYLITE_ONLY_SHAPES
-DEFUZZIFIERS = ("centroid", "bisector", "mom", "som", "lom")
+DEFUZZIFIERS = fj.defuzzify.MAMDANI_DEFUZZIFIERS
 
 pytestmark = pytest.mark.skipif(
     not compilers(), reason="no C compiler (gcc, g++, clang, clang++) on this machine"
@@ -83,12 +83,12 @@ def _systems():
         rng = np.random.default_rng(seed)
         system, _ = random_system(rng, shapes=ALL_SHAPES, defaults=seed % 2 == 1)
         cases[f"mamdani{seed}"] = system
-        # every defuzzifier on a random system of its own
-        defuzzifier = DEFUZZIFIERS[seed % len(DEFUZZIFIERS)]
-        system, _ = random_system(rng, shapes=ALL_SHAPES, defuzzifiers=(defuzzifier,))
-        cases[f"mamdani{seed}-{defuzzifier}"] = system
         system, _ = random_system(rng, kind="sugeno", defaults=seed % 2 == 0)
         cases[f"sugeno{seed}"] = system
+    for seed, defuzzifier in enumerate(DEFUZZIFIERS):  # each on a system of its own
+        rng = np.random.default_rng(100 + seed)
+        system, _ = random_system(rng, shapes=ALL_SHAPES, defuzzifiers=(defuzzifier,))
+        cases[f"mamdani{seed}-{defuzzifier}"] = system
     for seed in range(3):
         cases[f"oracle{seed}"] = to_fuzzyjax(random_spec(seed))
     cases.update(_examples())
@@ -105,6 +105,8 @@ DOUBLE_NAMES = [
     "mixed-sum",
     "mamdani0",
     "mamdani1-bisector",
+    "mamdani3-som",
+    "mamdani6-rightmost_maximum",
     "sugeno0",
     "oracle1",
     "fll:mamdani/SimpleDimmer",
@@ -197,10 +199,15 @@ def _valid_choice(method, mu, z, got, slack):
         )
     cut = peak * (1.0 - 1e-6)
     loose, strict = mu >= cut * (1 - slack), mu >= cut * (1 + slack)
-    if method == "som":
+    if method == "leftmost_maximum":
         return loose[k] and not strict[:k].any()
-    if method == "lom":
+    if method == "rightmost_maximum":
         return loose[k] and not strict[k + 1 :].any()
+    size = np.abs(z)
+    if method == "som":
+        return loose[k] and not (strict & (size < size[k] * (1 - slack))).any()
+    if method == "lom":
+        return loose[k] and not (strict & (size > size[k] * (1 + slack))).any()
     means = [z[m].mean() for m in (loose, strict) if m.any()]
     return min(means) - slack <= got <= max(means) + slack
 

@@ -48,12 +48,13 @@ class Writer:
 
     # ------------------------------------------------------------ header
     def _describe(self, v, index) -> str:
-        unit = self.units.get(v.name)
+        unit = self.units.get(v.name, v.unit)
         lo, hi = v.universe
         text = f"{names.comment(v.name)} on [{lo:g}, {hi:g}]"
         if unit:
             text += f" {names.comment(unit)}"
-        return f"{text}; terms {names.comment(', '.join(v.term_names))}"
+        labels = ", ".join(t.label for t in v.terms)
+        return f"{text}; terms {names.comment(labels)}"
 
     def header(self) -> str:
         s, P, T = self.s, self.prefix, self.t.name
@@ -135,7 +136,7 @@ class Writer:
                 t = v.terms[k]
                 expr = self.terms.expression(t.shape, block[t.name], "x")
                 lines.append(
-                    f"            mu{i}[{k}] = {expr}; /* {names.comment(t.name)} */"
+                    f"            mu{i}[{k}] = {expr}; /* {names.comment(t.label)} */"
                 )
             lines += ["        }", "    }"]
         weights = np.clip(np.asarray(self.p.rule_weights, self.t.np), 0, 1)
@@ -208,7 +209,7 @@ class Writer:
                 f"{_table(self.t, z)}\n}};"
             )
             rows = ",\n".join(
-                f"    {{ /* {names.comment(v.terms[k].name)} */\n"
+                f"    {{ /* {names.comment(v.terms[k].label)} */\n"
                 f"{_table(self.t, mu, indent='        ')}\n    }}"
                 for k, mu in sets.items()
             )
@@ -301,17 +302,33 @@ class Writer:
                 f"        out[{o}] = peak <= {empty} ? {default} : "
                 f"sum / ({T})(count > 0 ? count : 1); }} }}",
             ]
-        elif method == "som":
+        elif method == "leftmost_maximum":
             lines += [
                 f"        for (g = 0; g < {G} - 1 && !(agg[g] >= cut); ++g) {{",
                 "        }",
                 f"        out[{o}] = peak <= {empty} ? {default} : {zt}[g]; }}",
             ]
-        else:  # lom
+        elif method == "rightmost_maximum":
             lines += [
                 f"        for (g = {G} - 1; g > 0 && !(agg[g] >= cut); --g) {{",
                 "        }",
                 f"        out[{o}] = peak <= {empty} ? {default} : {zt}[g]; }}",
+            ]
+        else:  # som, lom: the maximum point of smallest / largest |z|, ties lower
+            better = "<" if method == "som" else ">"
+            lines += [
+                "        { int best = -1; T size = 0, best_size = 0;".replace("T", T),
+                f"        for (g = 0; g < {G}; ++g) {{",
+                "            if (agg[g] >= cut) {",
+                f"                size = {zt}[g] < 0 ? -{zt}[g] : {zt}[g];",
+                f"                if (best < 0 || size {better} best_size) {{",
+                "                    best = g;",
+                "                    best_size = size;",
+                "                }",
+                "            }",
+                "        }",
+                f"        out[{o}] = peak <= {empty} || best < 0 ? {default} : "
+                f"{zt}[best]; }} }}",
             ]
         return lines
 
@@ -330,7 +347,7 @@ class Writer:
                 terms = [f"{self.lit(c[i])} * xs[{i}]" for i in range(len(s.inputs))]
                 value = f"({' + '.join(terms)}) + {self.lit(c[-1])}"
             lines += [
-                f"        num += act[{p}] * ({value}); /* {names.comment(t.name)} */",
+                f"        num += act[{p}] * ({value}); /* {names.comment(t.label)} */",
                 f"        den += act[{p}];",
             ]
         default, empty = self.lit(s.default_values()[o]), self.lit(dz.EMPTY)

@@ -52,7 +52,15 @@ KNOWN = {
     "grid": ("endpoints", "midpoints"),
 }
 DEFUZZIFIERS = {
-    "mamdani": ("centroid", "bisector", "mom", "som", "lom"),
+    "mamdani": (
+        "centroid",
+        "bisector",
+        "mom",
+        "som",
+        "lom",
+        "leftmost_maximum",
+        "rightmost_maximum",
+    ),
     "sugeno": ("weighted_average", "weighted_sum"),
 }
 INPUT_SHAPES = (
@@ -91,8 +99,8 @@ FIELDS = {
         "defaults",
         "name",
     },
-    Variable: {"name", "universe", "terms"},
-    Term: {"name", "shape", "parameters"},
+    Variable: {"name", "universe", "terms", "unit"},
+    Term: {"name", "shape", "parameters", "label"},
     Rule: {"antecedent", "consequent", "connective", "weight"},
 }
 
@@ -195,7 +203,8 @@ def dumps_c(
         name: the C prefix and file stem; default the system's name, mangled into
             an identifier.
         dtype: ``"float"`` (the default, for a microcontroller) or ``"double"``.
-        units: optional ``{variable name: unit}`` for the header's comments.
+        units: optional ``{variable name: unit}`` for the header's comments;
+            default each variable's ``unit``.
 
     Returns:
         A ``CCode``.
