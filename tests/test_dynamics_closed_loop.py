@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import dynamics as dyn
+import fuzzyjax as fj
 from dynamics import controllers as ctl
 
 PATH = dyn.paths.circular(duration=2.0)
@@ -129,3 +130,45 @@ def test_a_controller_with_the_wrong_number_of_commands_is_refused():
     # Parameters of the wrong structure: a clear error, not a traceback from the scan.
     with pytest.raises(ValueError, match="controller 'kanayama' cannot run"):
         dyn.rollout(ctl.make("kanayama")[0], CLIK_PARAMS, PATH)
+
+
+def test_scaled_fuzzy_controller_is_the_system_between_its_scalings():
+    system, fuzzy = dyn.plants.balancing_system(), None
+    controller = ctl.ScaledFuzzyController(system)
+    params = controller.init_params(
+        input_gain=(2.0, 0.5), input_offset=0.01, output_gain=-3.0, output_offset=1.5
+    )
+    fuzzy = params.fuzzy
+    obs = jnp.array([0.05, -0.4])
+    expected = -3.0 * fj.evaluate(system, fuzzy, obs * jnp.array([2.0, 0.5]) + 0.01)
+    np.testing.assert_allclose(controller(params, None, obs, None), expected + 1.5)
+    with pytest.raises(ValueError, match="input_gain must be one number or 2"):
+        controller.init_params(input_gain=(1.0, 2.0, 3.0))
+    with pytest.raises(ValueError, match="output_offset must be finite"):
+        controller.init_params(output_offset=float("nan"))
+    with pytest.raises(ValueError, match="FuzzySystem or Type2System"):
+        ctl.ScaledFuzzyController("tank.fis")
+    with pytest.raises(ValueError, match="'cart_pole' has 2 inputs"):
+        controller(params, None, jnp.zeros(3), None)
+    # A type-2 system with footprint 0 commands what its base commands.
+    paper = fj.presets.paper_system()
+    type2 = ctl.ScaledFuzzyController(fj.Type2System(paper))
+    params2 = type2.init_params(input_gain=(1000.0, 1.0))
+    x = jnp.array([0.012, 30.0])
+    np.testing.assert_allclose(
+        type2(params2, None, x, None),
+        fj.evaluate(paper, paper.init_params(), x * jnp.array([1000.0, 1.0])),
+        atol=1e-4,
+    )
+
+
+def test_every_list_of_controller_names_is_the_registry():
+    import tuning
+
+    assert ctl.CONTROLLER_NAMES == tuple(ctl.REGISTRY)
+    assert set(tuning.controllers.CONTROLLERS) <= set(ctl.REGISTRY)
+    order = [ctl.CONTROLLER_NAMES.index(n) for n in tuning.controllers.CONTROLLERS]
+    assert order == sorted(order)
+    for name, entry in ctl.REGISTRY.items():
+        controller, _ = entry.factory()
+        assert controller.name == name and entry.label
