@@ -3,6 +3,7 @@
 import hashlib
 import json
 import math
+from functools import partial
 from pathlib import Path
 
 import jax
@@ -17,7 +18,8 @@ from dynamics import controllers as ctl
 PATHS = dyn.paths.paper_paths()
 STACKED = dyn.paths.stack(PATHS)
 NAMES = tuple(PATHS)
-LIMIT = dyn.Robot().max_wheel_speed
+ROBOT = dyn.Robot()
+LIMIT = ROBOT.max_wheel_speed
 
 # For orientation (the project's setup): RMS e_xy of an independent implementation.
 FLC_PUBLISHED = (0.020, 0.020, 0.12, 0.038)
@@ -57,36 +59,114 @@ def _digest(tree):
     return h.hexdigest()
 
 
+@partial(jax.jit, static_argnames=("controller", "integrator", "truncate"))
+def _scan_before_the_plant_protocol(
+    controller,
+    params,
+    path,
+    pose0,
+    robot=ROBOT,
+    noise=None,
+    key=None,
+    integrator="euler",
+    truncate=None,
+):
+    """The robot's rollout as it was written before the plant protocol (commit
+    127c073), kept here as the reference of the bit-for-bit comparison."""
+    dtype = path.samples.position.dtype
+    pose0 = jnp.asarray(pose0, dtype)
+
+    def body(carry, xs):
+        pose, sum_sq = carry
+        k, reference = xs
+        if truncate is not None:
+            cut = (k > 0) & (k % truncate == 0)
+            pose = jnp.where(cut, jax.lax.stop_gradient(pose), pose)
+        error = dyn._math.safe_norm(reference.position - pose[:2])
+        measured = pose
+        if noise is not None:
+            measured = pose + dyn.noise.sample(noise, dyn.noise.step_key(key, k), dtype)
+        command = controller(params, robot, measured, reference)
+        wheels = dyn.robot.saturate(robot, command)
+        new_pose = dyn.robot.step(robot, pose, wheels, path.dt, integrator)
+        return (new_pose, sum_sq + error * error), (
+            pose,
+            measured,
+            command,
+            wheels,
+            error,
+        )
+
+    init = (pose0, jnp.zeros((), dtype))
+    steps = jnp.arange(path.num_steps)
+    (final_pose, sum_sq), trace = jax.lax.scan(body, init, (steps, path.samples))
+    pose, measured, command, wheels, error = trace
+    return dyn.Trajectory(
+        time=path.samples.time,
+        pose=pose,
+        measured_pose=measured,
+        command=command,
+        wheel_speeds=wheels,
+        reference=path.samples.position,
+        position_error=error,
+        final_pose=final_pose,
+        dt=path.dt,
+    ), jnp.sqrt(sum_sq / path.num_steps)
+
+
+def _assert_same_bits(traj, before, label):
+    for field, a, b in zip(dyn.Trajectory._fields, traj, before, strict=True):
+        a, b = np.asarray(a), np.asarray(b)
+        assert a.dtype == b.dtype and a.shape == b.shape, (label, field)
+        assert a.tobytes() == b.tobytes(), (label, field)
+
+
 def test_rollouts_are_bit_identical_to_the_rollout_before_the_plant_protocol(runs):
-    """The robot through the generic closed loop gives the numbers that
-    ``dynamics.rollout`` gave before it (digests computed then, at commit 127c073)."""
+    """The robot through the generic closed loop gives, bit for bit, the numbers of
+    the rollout before it: the baselines against digests saved then (commit
+    127c073); the fuzzy controllers (whose inference may change) against that
+    rollout's loop, kept above."""
     saved = json.loads(
         (Path(__file__).parent / "robot_rollouts_127c073.json").read_text()
     )
-    controller, params = ctl.make("sliding_mode")
-    runs = dict(runs)
-    runs["sliding_mode"] = jax.jit(
-        jax.vmap(lambda path: dyn.rollout(controller, params, path))
-    )(STACKED)
-    for name, traj in runs.items():
+    for name in ("mns", "clik", "kanayama", "jacobian_transpose"):
+        traj = runs[name]
         metrics = [[float(x).hex() for x in np.asarray(m)] for m in dyn.metrics(traj)]
         assert metrics == saved[name]["metrics"], name
         assert _digest(traj) == saved[name]["trajectory"], name
-    controller, params = ctl.paper_fuzzy()
-    noisy = dyn.rollout(
-        controller,
-        params,
-        PATHS["circular"],
-        noise=dyn.noise.paper_noise(),
-        key=jax.random.key(3),
+    pose0 = dyn.INITIAL_POSE  # a tuple, as the rollout before took it
+    fuzzy = {
+        "fuzzy": ctl.paper_fuzzy(),
+        "fuzzy_default": ctl.paper_fuzzy(optimised=False),
+        "sliding_mode": ctl.make("sliding_mode"),
+    }
+    for name, (controller, params) in fuzzy.items():
+        # The same jit / vmap structure on both sides (parameters traced).
+        def now(q, c=controller):
+            return jax.vmap(lambda p: dyn.rollout(c, q, p))(STACKED)
+
+        def before(q, c=controller):
+            return jax.vmap(
+                lambda p: _scan_before_the_plant_protocol(c, q, p, pose0, ROBOT)[0]
+            )(STACKED)
+
+        _assert_same_bits(jax.jit(now)(params), jax.jit(before)(params), name)
+    controller, params = fuzzy["fuzzy"]
+    noise, key = dyn.noise.paper_noise(), jax.random.key(3)
+    path = PATHS["circular"]
+    noisy = dyn.rollout(controller, params, path, noise=noise, key=key)
+    before = _scan_before_the_plant_protocol(
+        controller, params, path, pose0, ROBOT, noise=noise, key=key
     )
-    assert _digest(noisy) == saved["fuzzy_noise_circular"]["trajectory"]
-    exact = dyn.rollout(
-        controller, params, PATHS["lissajous"], integrator="exact", truncate=100
+    _assert_same_bits(noisy, before[0], "noise")
+    path = PATHS["lissajous"]
+    exact = dyn.rollout(controller, params, path, integrator="exact", truncate=100)
+    before = _scan_before_the_plant_protocol(
+        controller, params, path, pose0, ROBOT, integrator="exact", truncate=100
     )
-    assert _digest(exact) == saved["fuzzy_exact_lissajous"]["trajectory"]
-    cost = jax.jit(jax.vmap(lambda p: dyn.rollout_cost(controller, params, p)))(STACKED)
-    assert [float(x).hex() for x in np.asarray(cost)] == saved["fuzzy_cost"]
+    _assert_same_bits(exact, before[0], "exact")
+    cost = dyn.rollout_cost(controller, params, path, integrator="exact")
+    assert np.asarray(cost).tobytes() == np.asarray(before[1]).tobytes()
 
 
 def _rms(traj):
