@@ -31,7 +31,9 @@ import pytest
 
 import dynamics as dyn
 import fuzzyjax as fj
-from tuning import checkpoint, cli, ga, objectives, options, pso, reproduce, rulebase
+from tuning import checkpoint, ga, options, pso, rulebase
+from tuning.paper import command as cli
+from tuning.paper import objectives, reproduce
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES = int(os.environ.get("CLI_FUZZ_CASES", "150"))

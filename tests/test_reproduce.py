@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import dynamics as dyn
-from tuning import reproduce
+from tuning.paper import reproduce
 
 
 @pytest.fixture(scope="module")

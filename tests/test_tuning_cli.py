@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import fuzzyjax as fj
-from tuning import cli
+from tuning.paper import command as cli
 
 ROOT = Path(__file__).resolve().parents[1]
 # Small but real: the four 30 s paths, 4 particles, 4 iterations in chunks of 2,

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from dynamics import controllers as dc
-from tuning import cli
-from tuning import controllers as tc
+from tuning.paper import command as cli
+from tuning.paper import controllers as tc
 
 # Small: 2 paths of 5 s, 8 particles, 2 iterations. The type-2 run skips refinement
 # and the noisy evaluation to keep its compile time down.

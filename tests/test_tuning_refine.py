@@ -5,24 +5,19 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from tuning import cli, objectives, refine
+from tuning import refine
+from tuning.paper import objectives, stages
 
 # The same objective and settings as the script's small run, so the compiled
 # refinement is shared with tests/test_tuning_cli.py.
-OBJECTIVE = cli.paper_objective(
-    ("straight", "circular", "triangular", "lissajous"),
-    30.0,
-    0,
-    3,
-    "mean",
-    0.9,
-    "float32",
+OBJECTIVE = objectives.paper_objective(
+    ("straight", "circular", "triangular", "lissajous"), seed=3, dtype="float32"
 )
 
 
 def _refine(x0):
-    return cli._jitted("refine")(
-        cli.truncated(OBJECTIVE, 100),
+    return stages.refine(
+        objectives.with_truncation(OBJECTIVE, 100),
         jnp.asarray(x0, jnp.float32),
         steps=3,
         optimizer="adam",

@@ -13,7 +13,8 @@ SCRIPT = textwrap.dedent(
     import jax, jax.numpy as jnp, numpy as np
     assert jax.device_count() == 4, jax.devices()
     import tuning
-    from tuning import objectives, strategy
+    from tuning import strategy
+    from tuning.paper import objectives
 
     # The real objective on short (1 s) paths: 8 particles, 3 iterations.
     objective = objectives.paper_objective(duration=1.0)

@@ -1,7 +1,7 @@
-"""``python -m tuning``: see ``tuning.cli``."""
+"""``python -m tuning``: the paper's tuning run (``tuning.paper.command``)."""
 
 import sys
 
-from .cli import main
+from .paper.command import main
 
 sys.exit(main())

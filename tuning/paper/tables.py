@@ -9,9 +9,9 @@ import math
 
 import numpy as np
 
-from . import paper
+from . import published
 
-PATHS = paper.PATHS
+PATHS = published.PATHS
 # Our rows with noise beside the paper's: the optimised FLC under noise, and our
 # interval type-2 FLC beside the paper's type-3 FLC [31].
 PAPER_NOISE_ROW = {"flc_published": "flc_published_noise", "type2_flc": "type3_flc"}
@@ -64,7 +64,7 @@ def table_iv(rows: dict, labels: dict) -> str:
         ("max wL (rad/s)", "max_left", 2),
         ("int |wR|+|wL| (rad)", "effort", 2),
     )
-    return _table(rows, labels, columns, paper.TABLE_IV)
+    return _table(rows, labels, columns, published.TABLE_IV)
 
 
 def table_v(rows: dict, labels: dict) -> str:
@@ -75,7 +75,7 @@ def table_v(rows: dict, labels: dict) -> str:
         ("std e_xy (m)", "std", 4),
     )
     extra = ("settling (s)", "settling_time", 2)
-    return _table(rows, labels, columns, paper.TABLE_V, extra)
+    return _table(rows, labels, columns, published.TABLE_V, extra)
 
 
 def table_vi(noise_rows: dict, labels: dict, seeds: int) -> str:
@@ -94,15 +94,15 @@ def table_vi(noise_rows: dict, labels: dict, seeds: int) -> str:
                 path,
                 f"{_f(rms.mean())} +- {_f(rms.std())}",
             ]
-            cells.append(_f(_paper(paper.TABLE_VI, paper_key, path, 0)))
+            cells.append(_f(_paper(published.TABLE_VI, paper_key, path, 0)))
             for i, name in enumerate(("max", "std"), start=1):
                 cells += [
                     _f(np.asarray(m[name])[:, p].mean()),
-                    _f(_paper(paper.TABLE_VI, paper_key, path, i)),
+                    _f(_paper(published.TABLE_VI, paper_key, path, i)),
                 ]
             lines.append("| " + " | ".join(cells) + " |")
     ours = {PAPER_NOISE_ROW.get(k, k) for k in noise_rows}
-    for key, row in paper.TABLE_VI.items():
+    for key, row in published.TABLE_VI.items():
         if key in ("type3_flc", "fuzzy_smc") and key not in ours:
             name = {"type3_flc": "Type-3 FLC [31]", "fuzzy_smc": "FLC-based SMC [36]"}
             for path in PATHS:
@@ -137,7 +137,7 @@ def paragraph_v(rows: dict, labels: dict) -> str:
             f"than the best FLC ({labels[best_flc]})."
         )
     impossible = sorted(
-        {k for k, row in paper.TABLE_V.items() for r in row.values() if r[0] > r[1]}
+        {k for k, row in published.TABLE_V.items() for r in row.values() if r[0] > r[1]}
     )
     if impossible:
         parts.append(
@@ -196,7 +196,7 @@ def paragraph_iv(rows: dict, labels: dict) -> str:
         )
     if "flc_published" in rows:
         ours = rows["flc_published"]["effort"]
-        theirs = [paper.TABLE_IV["flc_published"][p][2] for p in PATHS]
+        theirs = [published.TABLE_IV["flc_published"][p][2] for p in PATHS]
         radius = 0.035
         parts.append(
             "For a controller that follows its path, the effort (the integral of "
@@ -227,9 +227,9 @@ def paragraph_vi(plain: dict, noisy: dict, labels: dict) -> str:
                 f"{labels[key]}: mean RMS {before:.4f} m without noise, {after:.4f} m "
                 f"with it ({100 * (after - before) / before:+.0f} %)."
             )
-    clean = paper.TABLE_VI["flc_published"]
+    clean = published.TABLE_VI["flc_published"]
     rises = [
-        100 * (paper.TABLE_VI["flc_published_noise"][p][0] / clean[p][0] - 1)
+        100 * (published.TABLE_VI["flc_published_noise"][p][0] / clean[p][0] - 1)
         for p in PATHS
     ]
     parts.append(

@@ -40,8 +40,6 @@ import dynamics as dyn
 import fuzzyjax as fj
 from dynamics import controllers as ctl
 
-from . import rulebase
-
 PATH_NAMES = dyn.paths.PATH_NAMES
 REDUCTIONS = ("mean", "quantile")
 
@@ -80,11 +78,16 @@ def project_vector(vector):
     return order_vector(jnp.clip(vector, lo, hi))
 
 
+@jax.tree_util.register_pytree_node_class
 @dataclass(frozen=True, eq=False)
 class TrackingObjective:
     """The tracking cost of a controller parametrised by a decision.
 
-    Hashable by identity, so it is a static argument of jitted code; build it once.
+    A pytree: the paths, the noise keys and amplitude and the decoder's arrays are
+    its leaves, the controller, path names and reduction its static structure; so
+    an objective is an ordinary argument of jitted code (``batch_cost`` and the
+    other functions below), compiled once per structure, never per instance. It
+    is also hashable by identity, so that its methods can be static arguments.
 
     Attributes:
         controller: a ``dynamics`` controller (static).
@@ -109,6 +112,19 @@ class TrackingObjective:
     quantile: float = 0.9
     truncate: int | None = None
     _jitted: dict = field(default_factory=dict, repr=False)
+
+    def tree_flatten(self):
+        children = (self.params_fn, self.paths, self.noise, self.keys)
+        aux = (self.controller, self.path_names, self.reduce, self.quantile)
+        return children, (*aux, self.truncate)
+
+    @classmethod
+    def tree_unflatten(cls, aux, children):
+        controller, names, reduce, quantile, truncate = aux
+        params_fn, paths, noise, keys = children
+        return cls(
+            controller, params_fn, paths, names, noise, keys, reduce, quantile, truncate
+        )
 
     @property
     def num_paths(self) -> int:
@@ -257,6 +273,7 @@ def tracking_objective(
     )
 
 
+@jax.tree_util.register_dataclass
 @dataclass(frozen=True, eq=False)
 class VectorDecoder:
     """``vector (9,) -> FuzzyParams``: order repair, then the paper's mapping."""
@@ -293,77 +310,6 @@ def paper_objective(
     )
 
 
-@dataclass(frozen=True, eq=False)
-class RuleDecoder:
-    """``chromosome -> FuzzyParams`` of the candidate system (Section 3.2)."""
-
-    candidates: rulebase.RuleCandidates
-    base: ctl.FuzzyParams
-
-    def __call__(self, chromosome):
-        fuzzy = self.candidates.candidate_params(chromosome, self.base.fuzzy)
-        return self.base._replace(fuzzy=fuzzy)
-
-
-@dataclass(frozen=True, eq=False)
-class PenalisedRules:
-    """GA fitness: tracking cost plus ``penalty`` per active rule (Section 3.2).
-
-    Attributes:
-        objective: the tracking objective over chromosomes.
-        candidates: the candidate rules.
-        penalty: cost added per active rule (m).
-    """
-
-    objective: TrackingObjective
-    candidates: rulebase.RuleCandidates
-    penalty: float
-
-    def __call__(self, chromosome):
-        return self.objective(chromosome) + self.penalty * self.candidates.num_active(
-            chromosome
-        )
-
-    def batch_cost(self, population):
-        """Fitness of a population of chromosomes, ``(n,)``."""
-        return jax.vmap(self)(population)
-
-
-def rule_objective(
-    params: ctl.FuzzyParams,
-    paths: Sequence[str] = PATH_NAMES,
-    *,
-    system: fj.FuzzySystem | None = None,
-    penalty: float = 1e-3,
-    dtype=None,
-    **kwargs,
-):
-    """The GA's objective: a rule base chosen by a chromosome, variables fixed.
-
-    Args:
-        params: the fuzzy controller's parameters (e.g. the tuned peaks) for
-            ``system``'s variables.
-        paths: names from ``PATH_NAMES``.
-        system: the fuzzy system whose variables are used; default the paper's.
-        penalty: cost per active rule (m), ``>= 0``.
-        dtype: the paths' dtype.
-        **kwargs: as for ``tracking_objective``.
-
-    Returns:
-        ``(fitness, candidates)``: a ``PenalisedRules`` and the ``RuleCandidates``
-        (``candidates.chromosome_of(system)`` is the chromosome of the given rules).
-    """
-    if not penalty >= 0:
-        raise ValueError(f"the rule penalty must be 0 or more, got {penalty}")
-    system = fj.presets.paper_system() if system is None else system
-    cands = rulebase.candidates(system)
-    controller = ctl.FuzzyController(cands.system)
-    objective = tracking_objective(
-        controller, RuleDecoder(cands, params), paths, dtype=dtype, **kwargs
-    )
-    return PenalisedRules(objective, cands, float(penalty)), cands
-
-
 def paper_bounds(dtype=None):
     """``(lower, upper)`` of the nine numbers as arrays."""
     return jnp.asarray(PAPER_LOWER, dtype), jnp.asarray(PAPER_UPPER, dtype)
@@ -381,4 +327,34 @@ def with_truncation(objective: TrackingObjective, truncate: int | None):
         objective.reduce,
         objective.quantile,
         truncate,
+    )
+
+
+# Jitted entry points taking the objective as an argument: one compilation per
+# objective structure (controller, path names and shapes), shared by every instance.
+
+
+@jax.jit
+def cost(objective, decision):
+    """``objective(decision)``, jitted."""
+    return objective(decision)
+
+
+@jax.jit
+def batch_path_costs(objective, population):
+    """``objective.batch_path_costs(population)``, jitted."""
+    return objective.batch_path_costs(population)
+
+
+@jax.jit
+def path_costs(objective, decision):
+    """``objective.path_costs(decision)``, jitted."""
+    return objective.path_costs(decision)
+
+
+@jax.jit
+def trajectories(objective, params):
+    """Poses ``(num_paths, N, 3)`` of the controller with ``params`` on the paths."""
+    return jax.vmap(lambda p: dyn.rollout(objective.controller, params, p).pose)(
+        objective.paths
     )

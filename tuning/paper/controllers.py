@@ -1,11 +1,11 @@
-"""The controllers ``python -m tuning`` can tune, each with its decision vector.
+"""The paper's controllers ``python -m tuning`` can tune, each with its decision.
 
 Every controller is tuned on the same cost as the paper's FLC (eq. 3.1c over the
-chosen paths, plain or robust: ``tuning.objectives.tracking_objective``), so the
+chosen paths, plain or robust: ``tuning.paper.objectives.tracking_objective``), so the
 same PSO, refinement and checkpoints apply; only the decision, its bounds, its
 repair and its reference points differ.
 
-- ``"fuzzy"``: the paper's FLC, the nine peaks of ``tuning.objectives`` (Section
+- ``"fuzzy"``: the paper's FLC, the nine peaks of ``tuning.paper.objectives`` (Section
   3.1).
 - ``"sliding_mode"``: the fuzzy sliding-mode controller
   (``dynamics.sliding_mode``). The decision is its seven gains in log space,
@@ -31,6 +31,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -55,6 +56,7 @@ def smc_project(vector):
     return jnp.clip(vector, -SMC_DECADES, SMC_DECADES)
 
 
+@jax.tree_util.register_dataclass
 @dataclass(frozen=True, eq=False)
 class SMCDecoder:
     """``vector (7,) -> SlidingModeParams``: ``g_i = g_i^default 10^{x_i}``."""
@@ -82,7 +84,7 @@ def sliding_mode_objective(paths=objectives.PATH_NAMES, *, dtype=None, **kwargs)
     Args:
         paths: names from ``PATH_NAMES``.
         dtype: parameter and path dtype.
-        **kwargs: as for ``tuning.objectives.tracking_objective``.
+        **kwargs: as for ``tuning.paper.objectives.tracking_objective``.
 
     Returns:
         A ``TrackingObjective`` whose decision is ``log10(gains / defaults)``.
@@ -118,6 +120,7 @@ def type2_project(vector):
     return jnp.concatenate([peaks, footprint])
 
 
+@jax.tree_util.register_dataclass
 @dataclass(frozen=True, eq=False)
 class Type2Decoder:
     """``vector (10,) -> Type2FuzzyParams``: peaks (order repaired) into the base
@@ -156,7 +159,7 @@ def type2_objective(
         paths: names from ``PATH_NAMES``.
         type_reduction: ``"km"`` (Karnik-Mendel), ``"eiasc"`` or ``"exhaustive"``.
         dtype: parameter and path dtype.
-        **kwargs: as for ``tuning.objectives.tracking_objective``.
+        **kwargs: as for ``tuning.paper.objectives.tracking_objective``.
 
     Returns:
         A ``TrackingObjective`` whose decision is the nine peaks and ``100 f``.

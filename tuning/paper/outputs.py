@@ -1,0 +1,305 @@
+"""What the paper's tuning run writes (see ``tuning.paper.report`` for the files).
+
+``write_outputs`` for the paper's FLC (the default, published and tuned peaks, the
+GA-reduced rule base, ``tuned.fis`` / ``tuned.fll``), ``write_controller_outputs``
+for ``--controller sliding_mode`` and ``fuzzy_type2``; both evaluate the
+reference decisions beside the tuned one, with and without noise, and write
+``best.json``, ``history.csv``, ``summary.md`` and the figures.
+"""
+
+from __future__ import annotations
+
+import time
+
+import jax.numpy as jnp
+import numpy as np
+
+import fuzzyjax as fj
+from dynamics import controllers as ctl
+
+from .. import rulebase
+from . import objectives, report, rules
+from .command import EVAL_SEED_OFFSET
+from .controllers import spec
+
+
+def _write_summary(
+    run, title, note, pso_cost, tuned_cost, columns_plain, columns_noisy, extra
+):
+    """``summary.md``: the run's setup, the cost tables and ``extra`` lines."""
+    a = run.args
+    cost = (
+        f"robust cost over {a.noise_seeds} noise seeds ({a.robust_reduce})"
+        if a.noise_seeds
+        else "plain cost"
+    )
+    lines = [
+        title,
+        "",
+        f"Paths: {', '.join(run.paths)} ({a.duration:g} s each). PSO: {a.particles} "
+        f"particles x {a.iterations} iterations ({a.topology} best), {cost}; "
+        f"refinement: {a.refine_steps} {a.optimizer} steps; seed {a.seed}; {a.dtype}.",
+        "",
+        note,
+        "",
+        f"PSO best {pso_cost:.5f} m; after refinement {tuned_cost:.5f} m "
+        f"(gain {100 * (pso_cost - tuned_cost) / pso_cost:.2f} %).",
+        "",
+        report.cost_table(run.paths, columns_plain, "Without noise"),
+        "",
+    ]
+    if columns_noisy:
+        lines += [
+            report.cost_table(
+                run.paths,
+                columns_noisy,
+                f"With noise (U(-0.01, 0.01) m, mean over {a.eval_noise_seeds} seeds)",
+            ),
+            "",
+        ]
+    lines += [
+        *extra,
+        "Wall time (s): "
+        + ", ".join(f"{k} {v:.1f}" for k, v in run.timings.items())
+        + ".",
+        "",
+    ]
+    (run.out / "summary.md").write_text("\n".join(lines), encoding="utf-8")
+
+
+def write_outputs(run, objective, x_tuned, tuned_cost, pso_cost, rows, ga_res):
+    """Evaluate the default, published and tuned controllers; write every output."""
+    a = run.args
+    start = time.perf_counter()
+    vectors = jnp.stack(
+        [
+            jnp.asarray(objectives.DEFAULT_VECTOR, x_tuned.dtype),
+            jnp.asarray(objectives.PUBLISHED_VECTOR, x_tuned.dtype),
+            x_tuned,
+        ]
+    )
+    plain_obj = objectives.paper_objective(
+        run.paths, duration=a.duration, dtype=a.dtype
+    )
+    plain = np.asarray(objectives.batch_path_costs(plain_obj, vectors))
+    columns_plain = dict(zip(("default", "published", "tuned"), plain, strict=True))
+    columns_noisy = {}
+    if a.eval_noise_seeds:
+        noisy_obj = objectives.paper_objective(
+            run.paths,
+            duration=a.duration,
+            noise_seeds=a.eval_noise_seeds,
+            seed=a.seed + EVAL_SEED_OFFSET,
+            dtype=a.dtype,
+        )
+        noisy = np.asarray(objectives.batch_path_costs(noisy_obj, vectors))
+        columns_noisy = dict(zip(("default", "published", "tuned"), noisy, strict=True))
+    tuned_params = objective.params(x_tuned)
+    record = {
+        "vector": [float(v) for v in np.asarray(x_tuned, dtype=np.float64)],
+        "names": dict(
+            zip(
+                objectives.VECTOR_NAMES,
+                (float(v) for v in np.asarray(x_tuned, np.float64)),
+                strict=True,
+            )
+        ),
+        "cost": float(tuned_cost),
+        "pso_cost": float(pso_cost),
+        "objective": "robust" if a.noise_seeds else "plain",
+        "path_costs": dict(zip(run.paths, map(float, plain[2]), strict=True)),
+        "noisy_path_costs": (
+            dict(zip(run.paths, map(float, columns_noisy["tuned"]), strict=True))
+            if columns_noisy
+            else None
+        ),
+        "params": report.to_json_tree(tuned_params),
+        "config": run.config,
+    }
+    system = fj.presets.paper_system()
+    out = run.out
+    fj.io.save_fis(system, tuned_params.fuzzy, out / "tuned.fis")
+    fj.io.save_fll(system, tuned_params.fuzzy, out / "tuned.fll")
+    ga_lines = []
+    if ga_res is not None:
+        fitness, cands, seed, chromosome, _, _ = ga_res
+        reduced, reduced_params = cands.reduced_system(
+            chromosome, tuned_params.fuzzy, name="tuned_reduced"
+        )
+        chroms = jnp.stack([jnp.asarray(seed), jnp.asarray(chromosome)])
+        ga_plain = np.asarray(objectives.batch_path_costs(fitness.objective, chroms))
+        columns_plain["tuned + GA"] = ga_plain[1]
+        if a.eval_noise_seeds:
+            noisy_fit, _ = rules.rule_objective(
+                tuned_params,
+                run.paths,
+                duration=a.duration,
+                noise_seeds=a.eval_noise_seeds,
+                seed=a.seed + EVAL_SEED_OFFSET,
+                penalty=a.ga_penalty,
+                dtype=a.dtype,
+            )
+            ga_noisy = np.asarray(objectives.path_costs(noisy_fit.objective, chroms[1]))
+            columns_noisy["tuned + GA"] = ga_noisy
+        fj.io.save_fis(reduced, reduced_params, out / "reduced.fis")
+        fj.io.save_fll(reduced, reduced_params, out / "reduced.fll")
+        before = int(cands.num_active(jnp.asarray(seed)))
+        after = len(reduced.rules)
+        record["ga"] = {
+            "rules_before": before,
+            "rules_after": after,
+            "penalty": a.ga_penalty,
+            "cost_before": float(ga_plain[0].mean()),
+            "cost_after": float(ga_plain[1].mean()),
+            "rules": [str(r) for r in reduced.rules],
+            "chromosome": [int(b) for b in np.asarray(chromosome)],
+        }
+        ga_lines = [
+            "## GA rule-base reduction (Section 3.2)",
+            "",
+            f"Rules: {before} before, {after} after (penalty {a.ga_penalty:g} m per "
+            f"rule). Mean cost: {ga_plain[0].mean():.5f} m with the full rule base, "
+            f"{ga_plain[1].mean():.5f} m with the reduced one.",
+            "",
+            "```",
+            rulebase.format_rules(reduced),
+            "```",
+            "",
+        ]
+    report.write_json(out / "best.json", record)
+    report.write_history(out / "history.csv", rows)
+    # Figures.
+    report.plot_convergence(out / "convergence.png", rows)
+    _, published = fj.presets.paper_controller(dtype=a.dtype)
+    report.plot_memberships(
+        out / "memberships_before.png", system, published, "published parameters"
+    )
+    report.plot_memberships(
+        out / "memberships_after.png", system, tuned_params.fuzzy, "tuned parameters"
+    )
+    _, published_ctl = ctl.paper_fuzzy(dtype=a.dtype)
+    report.plot_trajectories(
+        out / "trajectories.png",
+        run.paths,
+        np.asarray(plain_obj.paths.samples.position),
+        {
+            "published": objectives.trajectories(plain_obj, published_ctl),
+            "tuned": objectives.trajectories(plain_obj, tuned_params),
+        },
+    )
+    run.timings["report"] = time.perf_counter() - start
+    beats = {
+        label: bool(np.all(cols["tuned"] < cols["published"]))
+        for label, cols in (
+            ("without noise", columns_plain),
+            ("with noise", columns_noisy),
+        )
+        if cols
+    }
+    _write_summary(
+        run,
+        "# Tuning summary",
+        "Costs are eq. (3.1c), the RMS position error e_xy (m). Default: evenly "
+        "spaced peaks; published: the paper's PSO optimum; tuned: this run.",
+        pso_cost,
+        tuned_cost,
+        columns_plain,
+        columns_noisy,
+        [
+            "Tuned beats published on every path: "
+            + ", ".join(f"{k}: {'yes' if v else 'no'}" for k, v in beats.items())
+            + ".",
+            "",
+            "Tuned vector (a0, a1, a2, a3, a4, b1, b2, b3, b4): "
+            + ", ".join(f"{v:.4g}" for v in record["vector"]),
+            "",
+            *ga_lines,
+        ],
+    )
+    record["summary"] = {"plain": columns_plain, "noisy": columns_noisy}
+    return record
+
+
+def write_controller_outputs(run, objective, x_tuned, tuned_cost, pso_cost, rows):
+    """The outputs of a ``--controller sliding_mode`` or ``fuzzy_type2`` run: its
+    reference decisions and the tuned one evaluated with and without noise."""
+    a = run.args
+    s = spec(a.controller)
+    start = time.perf_counter()
+    labels = (*s.references, "tuned")
+    vectors = jnp.stack(
+        [jnp.asarray(v, x_tuned.dtype) for v in s.references.values()] + [x_tuned]
+    )
+
+    def columns(noise_seeds, seed):
+        obj = s.build(
+            run.paths,
+            duration=a.duration,
+            noise_seeds=noise_seeds,
+            seed=seed,
+            dtype=a.dtype,
+        )
+        costs = np.asarray(objectives.batch_path_costs(obj, vectors))
+        return obj, dict(zip(labels, costs, strict=True))
+
+    plain_obj, columns_plain = columns(0, a.seed)
+    columns_noisy = {}
+    if a.eval_noise_seeds:
+        _, columns_noisy = columns(a.eval_noise_seeds, a.seed + EVAL_SEED_OFFSET)
+    tuned_params = objective.params(x_tuned)
+    vector = [float(v) for v in np.asarray(x_tuned, dtype=np.float64)]
+    record = {
+        "controller": a.controller,
+        "vector": vector,
+        "names": dict(zip(s.names, vector, strict=True)),
+        "units": s.units,
+        "cost": float(tuned_cost),
+        "pso_cost": float(pso_cost),
+        "objective": "robust" if a.noise_seeds else "plain",
+        "path_costs": dict(
+            zip(run.paths, map(float, columns_plain["tuned"]), strict=True)
+        ),
+        "noisy_path_costs": (
+            dict(zip(run.paths, map(float, columns_noisy["tuned"]), strict=True))
+            if columns_noisy
+            else None
+        ),
+        "params": report.to_json_tree(tuned_params),
+        "config": run.config,
+    }
+    out = run.out
+    report.write_json(out / "best.json", record)
+    report.write_history(out / "history.csv", rows)
+    report.plot_convergence(out / "convergence.png", rows)
+    report.plot_trajectories(
+        out / "trajectories.png",
+        run.paths,
+        np.asarray(plain_obj.paths.samples.position),
+        {
+            label: objectives.trajectories(plain_obj, objective.params(v))
+            for label, v in zip(labels, vectors, strict=True)
+        },
+    )
+    run.timings["report"] = time.perf_counter() - start
+    _write_summary(
+        run,
+        f"# Tuning summary: {s.title} (--controller {a.controller})",
+        "Costs are eq. (3.1c), the RMS position error e_xy (m). Reference "
+        "decisions (see tuning.paper.controllers): "
+        f"{', '.join(s.references)}; the swarm starts with them as its first "
+        "particles.",
+        pso_cost,
+        tuned_cost,
+        columns_plain,
+        columns_noisy,
+        [
+            f"Tuned decision ({s.units}): "
+            + ", ".join(f"{n} {v:.4g}" for n, v in record["names"].items()),
+            "",
+            "No .fis / .fll export: those formats hold neither a sliding-mode law "
+            "nor interval type-2 sets.",
+            "",
+        ],
+    )
+    record["summary"] = {"plain": columns_plain, "noisy": columns_noisy}
+    return record
