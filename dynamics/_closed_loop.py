@@ -85,6 +85,13 @@ def command_spec(plant, controller, params, plant_params, state, reference_row):
         _key(state),
         _key(reference_row),
     )
+    try:
+        hash(cache_key)
+    except TypeError:
+        raise ValueError(
+            f"plant {plant.name!r} and controller {_name(controller)} must be "
+            "hashable (static structure: a frozen dataclass, a function)"
+        ) from None
     if cache_key not in _SHAPES:
 
         def command(params, plant_params, state, reference_row):

@@ -172,3 +172,16 @@ def test_every_list_of_controller_names_is_the_registry():
     for name, entry in ctl.REGISTRY.items():
         controller, _ = entry.factory()
         assert controller.name == name and entry.label
+
+
+class _Unhashable:
+    name = "unhashable"
+    __hash__ = None
+
+    def __call__(self, params, robot, pose, reference):
+        return jnp.zeros(2)
+
+
+def test_an_unhashable_controller_is_refused_clearly():
+    with pytest.raises(ValueError, match="controller 'unhashable' must be hashable"):
+        dyn.rollout(_Unhashable(), None, PATH)
