@@ -163,11 +163,11 @@ def test_scaled_fuzzy_controller_is_the_system_between_its_scalings():
 
 
 def test_every_list_of_controller_names_is_the_registry():
-    import tuning
+    from tuning.paper import controllers as tunable
 
     assert ctl.CONTROLLER_NAMES == tuple(ctl.REGISTRY)
-    assert set(tuning.controllers.CONTROLLERS) <= set(ctl.REGISTRY)
-    order = [ctl.CONTROLLER_NAMES.index(n) for n in tuning.controllers.CONTROLLERS]
+    assert set(tunable.CONTROLLERS) <= set(ctl.REGISTRY)
+    order = [ctl.CONTROLLER_NAMES.index(n) for n in tunable.CONTROLLERS]
     assert order == sorted(order)
     for name, entry in ctl.REGISTRY.items():
         controller, _ = entry.factory()
