@@ -1,6 +1,13 @@
-"""Plots (matplotlib): membership functions of every variable, control surfaces."""
+"""Plots (matplotlib) of fuzzy systems: membership functions, control surfaces.
+
+Axis labels carry the variables' units (``Variable.label``); the figures take a
+title (which controller, which run). A tuning run's convergence and trajectory
+figures are ``tuning.plots``'.
+"""
 
 from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -38,16 +45,47 @@ def plot_variable(variable, term_params: dict, ax=None, samples: int = 721):
     return ax
 
 
-def plot_memberships(system: FuzzySystem, params: Params, title: str | None = None):
-    """One panel per variable (inputs, then Mamdani outputs). Returns the figure."""
-    panels = [(v, params.inputs[v.name]) for v in system.inputs]
+def plot_memberships(
+    system: FuzzySystem,
+    params: Params | Mapping[str, Params],
+    title: str | None = None,
+    variables: Sequence[str] | None = None,
+):
+    """The membership functions of ``system``'s variables; returns the figure.
+
+    Args:
+        system: the fuzzy system.
+        params: its parameters, or ``{label: parameters}`` for one row of panels
+            per label (e.g. before and after tuning).
+        title: the figure's title (say which controller and which run).
+        variables: the names of the variables to draw, inputs and (Mamdani)
+            outputs; default all of them.
+
+    Returns:
+        The figure: one panel per variable (two columns) for one parameter set;
+        one row per label, one column per variable, for several.
+    """
+    shown = [(v, True) for v in system.inputs]
     if system.kind == "mamdani":
-        panels += [(v, params.outputs[v.name]) for v in system.outputs]
-    cols = 2 if len(panels) > 1 else 1
+        shown += [(v, False) for v in system.outputs]
+    if variables is not None:
+        unknown = set(variables) - {v.name for v, _ in shown}
+        if unknown:
+            raise ValueError(f"no variable {sorted(unknown)[0]!r} to plot")
+        shown = [(v, i) for v, i in shown if v.name in variables]
+    if isinstance(params, Params):
+        panels = [(v, is_input, None, params) for v, is_input in shown]
+        cols = 2 if len(panels) > 1 else 1
+    else:
+        panels = [(v, i, label, p) for label, p in params.items() for v, i in shown]
+        cols = len(shown)
     rows = -(-len(panels) // cols)
     fig, axes = plt.subplots(rows, cols, figsize=(6 * cols, 2.8 * rows), squeeze=False)
-    for ax, (v, p) in zip(axes.flat, panels, strict=False):
-        plot_variable(v, p, ax=ax)
+    for ax, (v, is_input, label, p) in zip(axes.flat, panels, strict=False):
+        sets = p.inputs if is_input else p.outputs
+        plot_variable(v, sets[v.name], ax=ax)
+        if label is not None:
+            ax.set_title(f"{label}: {v.label}", fontsize=10)
     for ax in list(axes.flat)[len(panels) :]:
         ax.set_visible(False)
     if title:
@@ -100,12 +138,23 @@ def plot_surface(
     return ax
 
 
-def plot_surfaces(system: FuzzySystem, params: Params, **kwargs):
-    """Control surfaces of each output over the first two inputs; returns the figure."""
+def plot_surfaces(
+    system: FuzzySystem, params: Params, title: str | None = None, **kwargs
+):
+    """Control surfaces of each output over the first two inputs; returns the figure.
+
+    Args:
+        title: the figure's title (say which controller and which run); each
+            panel is titled with its output.
+        **kwargs: as for ``plot_surface``.
+    """
     n = len(system.outputs)
-    fig = plt.figure(figsize=(6 * n, 4.5))
+    fig = plt.figure(figsize=(6 * n, 4.8))
     for o in range(n):
         ax = fig.add_subplot(1, n, o + 1, projection="3d")
         plot_surface(system, params, output=o, ax=ax, **kwargs)
+        ax.set_title(f"{system.outputs[o].label}", fontsize=10)
+    if title:
+        fig.suptitle(title)
     fig.tight_layout()
     return fig

@@ -43,3 +43,33 @@ def test_control_surfaces_one_panel_per_output():
     assert len(fig.axes) == 2
     ax = plot.plot_surface(system, params, output="omega", samples=5)
     assert ax.get_zlabel() == "omega (deg/s)"
+
+
+def test_memberships_before_and_after_one_row_each():
+    system, published = fj.presets.paper_controller()
+    _, default = fj.presets.paper_controller(optimised=False)
+    fig = plot.plot_memberships(
+        system,
+        {"default": default, "published": published},
+        title="the paper's FLC, run z",
+        variables=["e_d", "e_theta"],
+    )
+    assert fig.get_suptitle() == "the paper's FLC, run z"
+    titles = [ax.get_title() for ax in fig.axes]
+    assert titles == [
+        "default: e_d (mm)",
+        "default: e_theta (deg)",
+        "published: e_d (mm)",
+        "published: e_theta (deg)",
+    ]
+    # the SD peak of each row is that row's b1: 15 mm evenly spaced, 9.428 published
+    for ax, b1 in ((fig.axes[0], 15.0), (fig.axes[2], 9.428)):
+        sd = ax.lines[1]
+        assert abs(sd.get_xdata()[np.argmax(sd.get_ydata())] - b1) < 0.2
+
+
+def test_surfaces_are_titled():
+    system, params = fj.presets.paper_controller()
+    fig = plot.plot_surfaces(system, params, title="published FLC", samples=5)
+    assert fig.get_suptitle() == "published FLC"
+    assert [ax.get_title() for ax in fig.axes] == ["V (cm/s)", "omega (deg/s)"]

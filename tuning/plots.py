@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import csv
 import sys
+import textwrap
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -29,6 +30,11 @@ def save(fig: Figure, path, dpi: int = 110) -> None:
     fig.savefig(path, dpi=dpi)
     if "matplotlib.pyplot" in sys.modules:
         sys.modules["matplotlib.pyplot"].close(fig)
+
+
+def _wrap(title: str, inches: float) -> str:
+    """``title`` broken into lines that fit a figure ``inches`` wide."""
+    return "\n".join(textwrap.wrap(title, max(30, int(9 * inches))))
 
 
 def read_history(path) -> list[tuple[str, int, float, float]]:
@@ -70,7 +76,7 @@ def convergence(rows, *, title: str, cost: str = "best cost (m)") -> Figure:
     ax.grid(alpha=0.3, which="both")
     if steps_named:
         ax.legend()
-    ax.set_title(title, fontsize=10)
+    ax.set_title(_wrap(title, 7), fontsize=10)
     return fig
 
 
@@ -111,5 +117,5 @@ def trajectories(
     for ax in axes[n:]:
         ax.set_visible(False)
     axes[0].legend(fontsize=7, loc="best")
-    fig.suptitle(title)
+    fig.suptitle(_wrap(title, 3.8 * columns), fontsize=11)
     return fig

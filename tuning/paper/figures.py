@@ -1,12 +1,13 @@
 """Figures of the reproduction (the paper's Figures 8-13 and 15-20, and ours).
 
-Every function takes host (numpy) results and a path to write a PNG to.
+``write_all`` writes them all: trajectories and the convergence through
+``tuning.plots``, memberships and control surfaces through ``fuzzyjax.plot``, and
+the reproduction's own error, wheel-speed and noise figures below (each takes
+host results and a path to write a PNG to). Every title names the controllers
+and the run.
 """
 
 from __future__ import annotations
-
-import csv
-from pathlib import Path
 
 import matplotlib
 
@@ -22,28 +23,6 @@ def _save(fig, path):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
-
-
-def trajectories(path, reference, runs: dict, labels: dict, title: str):
-    """Each path with every controller's trajectory (Figures 8-11, 15-18).
-
-    Args:
-        reference: ``(n_paths, N, 2)`` reference positions.
-        runs: ``{key: (n_paths, N, 3) poses}``.
-    """
-    fig, axes = plt.subplots(2, 2, figsize=(11, 10))
-    for p, ax in enumerate(axes.flat):
-        ax.plot(*reference[p].T, "k--", lw=2, label="reference $P_d$")
-        for key, poses in runs.items():
-            ax.plot(poses[p, :, 0], poses[p, :, 1], lw=1.2, label=labels[key])
-        ax.set_title(f"{PATHS[p]} path")
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
-        ax.set_aspect("equal", adjustable="datalim")
-        ax.grid(alpha=0.3)
-    axes.flat[0].legend(fontsize=8, loc="best")
-    fig.suptitle(title)
-    _save(fig, path)
 
 
 def errors(path, time, runs: dict, labels: dict, title: str):
@@ -86,7 +65,7 @@ def wheel_speeds(path, time, wheels: dict, labels: dict, limit: float, title: st
     _save(fig, path)
 
 
-def noise_histogram(path, rms: dict, labels: dict, seeds: int):
+def noise_histogram(path, rms: dict, labels: dict, seeds: int, run: str):
     """Histogram of the Monte Carlo RMS errors per path; ``rms[key]`` is (S, 4)."""
     fig, axes = plt.subplots(1, 4, figsize=(15, 3.6))
     for p, ax in enumerate(axes):
@@ -100,41 +79,10 @@ def noise_histogram(path, rms: dict, labels: dict, seeds: int):
         ax.set_xlabel("RMS $e_{xy}$ (m)")
     axes[0].set_ylabel(f"seeds (of {seeds})")
     axes[0].legend(fontsize=8)
-    fig.suptitle("Localisation noise U(-0.01, 0.01) m: RMS error over seeds")
-    _save(fig, path)
-
-
-def memberships(path, system, params_by_label: dict):
-    """Input membership functions, one row per parameter set (before / after)."""
-    from fuzzyjax.plot import plot_variable
-
-    rows = len(params_by_label)
-    fig, axes = plt.subplots(rows, len(system.inputs), figsize=(12, 2.8 * rows))
-    axes = np.atleast_2d(axes)
-    for r, (label, params) in enumerate(params_by_label.items()):
-        for i, var in enumerate(system.inputs):
-            plot_variable(var, params.inputs[var.name], ax=axes[r, i])
-            axes[r, i].set_title(f"{label}: {var.name}", fontsize=10)
-    _save(fig, path)
-
-
-def surfaces(path, system, params):
-    from fuzzyjax.plot import plot_surfaces
-
-    fig = plot_surfaces(system, params, samples=41)
-    _save(fig, path)
-
-
-def convergence(path, history: dict):
-    """PSO best cost over iterations; ``history`` maps a label to (iterations, cost)."""
-    fig, ax = plt.subplots(figsize=(7, 4))
-    for label, (it, cost) in history.items():
-        ax.plot(it, cost, lw=1.5, label=label)
-    ax.set_xlabel("PSO iteration")
-    ax.set_ylabel("best cost, mean RMS $e_{xy}$ (m)")
-    ax.set_yscale("log")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend()
+    fig.suptitle(
+        f"{', '.join(labels[k] for k in rms)} under localisation noise "
+        f"U(-0.01, 0.01) m: RMS error over {seeds} seeds; {run}"
+    )
     _save(fig, path)
 
 
@@ -144,26 +92,11 @@ def orientation_error(trajectory, headings):
     return (e + np.pi) % (2 * np.pi) - np.pi
 
 
-def _history(path) -> dict:
-    """The PSO best cost per iteration from the tuning script's ``history.csv``."""
-    path = Path(path)
-    if not path.is_file():
-        return {}
-
-    by_stage: dict = {}
-    with open(path, encoding="utf-8") as f:
-        for row in csv.DictReader(f):
-            if row["stage"] == "pso":
-                by_stage.setdefault("PSO best", ([], []))
-                by_stage["PSO best"][0].append(int(row["step"]))
-                by_stage["PSO best"][1].append(float(row["best_cost"]))
-    return by_stage
-
-
-def write_all(out, results, labels, paths, system, fuzzy_params, history_csv):
+def write_all(out, results, labels, paths, system, fuzzy_params, history_csv, run):
     """Every figure of the reproduction into the folder ``out``.
 
     Args:
+        run: the run's name in the titles (e.g. ``"make reproduce, seed 0"``).
         results: ``{key: tuning.experiment.Result}`` (host arrays).
         labels: ``{key: label}``.
         paths: the stacked paths.
@@ -172,24 +105,26 @@ def write_all(out, results, labels, paths, system, fuzzy_params, history_csv):
         history_csv: the tuning script's ``history.csv`` (absent with ``--tuned``).
     """
     from dynamics.robot import MAX_WHEEL_SPEED
+    from fuzzyjax import plot as fplot
+
+    from .. import plots
 
     labels_plot = {k: v.split(" (")[0] for k, v in labels.items()}
     shown = [k for k in labels if k != "mns"]
     reference = np.asarray(paths.samples.position)
-    trajectories(
-        out / "trajectories.png",
-        reference,
-        {k: results[k].trajectory.pose for k in shown},
-        labels_plot,
-        "Trajectories without noise (MNS drifts off and is not drawn, as in the paper)",
-    )
-    trajectories(
-        out / "trajectories_noise.png",
-        reference,
-        {k: results[k].example.pose for k in shown},
-        labels_plot,
-        "Trajectories with localisation noise (one seed)",
-    )
+    for name, field, what in (
+        ("trajectories.png", "trajectory", "without noise"),
+        ("trajectories_noise.png", "example", "with localisation noise (one seed)"),
+    ):
+        fig = plots.trajectories(
+            reference,
+            {labels_plot[k]: getattr(results[k], field).pose for k in shown},
+            PATHS,
+            title=f"Every controller but MNS (it drifts off, as in the paper), {what}; "
+            f"{run}",
+            columns=2,
+        )
+        plots.save(fig, out / name)
     time_axis = np.asarray(paths.samples.time[0])
     headings = np.asarray(paths.samples.heading)
     lissajous = PATHS.index("lissajous")
@@ -207,8 +142,10 @@ def write_all(out, results, labels, paths, system, fuzzy_params, history_csv):
             time_axis,
             runs,
             labels_plot,
-            "Lissajous path: position and orientation errors"
-            + (" with noise (one seed)" if suffix else ""),
+            "FLC default, published and tuned: position and orientation errors on "
+            "the Lissajous path"
+            + (" with noise (one seed)" if suffix else "")
+            + f"; {run}",
         )
         wheel_speeds(
             out / f"wheels{suffix}.png",
@@ -219,25 +156,36 @@ def write_all(out, results, labels, paths, system, fuzzy_params, history_csv):
             },
             labels_plot,
             float(MAX_WHEEL_SPEED),
-            "Lissajous path: wheel speeds"
-            + (" with noise (one seed)" if suffix else ""),
+            "FLC published and tuned: wheel speeds on the Lissajous path"
+            + (" with noise (one seed)" if suffix else "")
+            + f"; {run}",
         )
     noise_histogram(
         out / "noise_histogram.png",
         {k: results[k].noise.rms for k in ("flc_published", "flc_tuned", "clik")},
         labels_plot,
         results["clik"].noise.rms.shape[0],
+        run,
     )
-    memberships(
-        out / "memberships.png",
+    fig = fplot.plot_memberships(
         system,
-        {
-            "default": fuzzy_params["default"],
-            "published": fuzzy_params["published"],
-            "tuned": fuzzy_params["tuned"],
-        },
+        {k: fuzzy_params[k] for k in ("default", "published", "tuned")},
+        title=f"The FLC's input sets: default, published and tuned peaks; {run}",
+        variables=[v.name for v in system.inputs],
     )
-    surfaces(out / "surfaces.png", system, fuzzy_params["tuned"])
-    history = _history(history_csv)
-    if history:  # absent with --tuned
-        convergence(out / "convergence.png", history)
+    plots.save(fig, out / "memberships.png")
+    fig = fplot.plot_surfaces(
+        system,
+        fuzzy_params["tuned"],
+        title=f"Control surfaces of the FLC tuned here; {run}",
+        samples=41,
+    )
+    plots.save(fig, out / "surfaces.png")
+    rows = plots.read_history(history_csv)
+    if rows:  # absent with --tuned
+        fig = plots.convergence(
+            rows,
+            title=f"Tuning the FLC: best cost of PSO, refinement and GA; {run}",
+            cost="best cost, mean RMS $e_{xy}$ (m)",
+        )
+        plots.save(fig, out / "convergence.png")

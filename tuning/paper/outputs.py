@@ -16,11 +16,42 @@ import numpy as np
 
 import fuzzyjax as fj
 from dynamics import controllers as ctl
+from fuzzyjax import plot as fplot
 
-from .. import rulebase
+from .. import plots, rulebase
 from . import objectives, report, rules
 from .command import EVAL_SEED_OFFSET
 from .controllers import spec
+
+
+def run_name(run) -> str:
+    """The run in a figure's title: its PSO, refinement, cost, seed and folder."""
+    a = run.args
+    cost = f"robust cost ({a.noise_seeds} seeds)" if a.noise_seeds else "plain cost"
+    return (
+        f"PSO {a.particles} x {a.iterations}, {a.refine_steps} refinement steps, "
+        f"{cost}, seed {a.seed} ({run.out.name or run.out})"
+    )
+
+
+def _figures(run, rows, objective, controllers: dict) -> None:
+    """``convergence.png`` and ``trajectories.png`` of ``run``; ``controllers``
+    maps a label to controller parameters, drawn on ``objective``'s paths."""
+    title = spec(run.args.controller).title
+    fig = plots.convergence(
+        rows,
+        title=f"Tuning {title}: best cost per stage; {run_name(run)}",
+        cost="best cost, mean RMS e_xy (m)",
+    )
+    plots.save(fig, run.out / "convergence.png")
+    fig = plots.trajectories(
+        np.asarray(objective.paths.samples.position),
+        {k: objectives.trajectories(objective, p) for k, p in controllers.items()},
+        run.paths,
+        title=f"{title[0].upper()}{title[1:]}: {', '.join(controllers)}; "
+        f"{run_name(run)}",
+    )
+    plots.save(fig, run.out / "trajectories.png")
 
 
 def _write_summary(
@@ -95,6 +126,7 @@ def write_outputs(run, objective, x_tuned, tuned_cost, pso_cost, rows, ga_res):
         noisy = np.asarray(objectives.batch_path_costs(noisy_obj, vectors))
         columns_noisy = dict(zip(("default", "published", "tuned"), noisy, strict=True))
     tuned_params = objective.params(x_tuned)
+    _, published_ctl = ctl.paper_fuzzy(dtype=a.dtype)
     record = {
         "vector": [float(v) for v in np.asarray(x_tuned, dtype=np.float64)],
         "names": dict(
@@ -169,24 +201,16 @@ def write_outputs(run, objective, x_tuned, tuned_cost, pso_cost, rows, ga_res):
     report.write_json(out / "best.json", record)
     report.write_history(out / "history.csv", rows)
     # Figures.
-    report.plot_convergence(out / "convergence.png", rows)
+    title = spec("fuzzy").title
+    what = f"{title[0].upper()}{title[1:]}, {run_name(run)}"
+    _figures(run, rows, plain_obj, {"published": published_ctl, "tuned": tuned_params})
     _, published = fj.presets.paper_controller(dtype=a.dtype)
-    report.plot_memberships(
-        out / "memberships_before.png", system, published, "published parameters"
-    )
-    report.plot_memberships(
-        out / "memberships_after.png", system, tuned_params.fuzzy, "tuned parameters"
-    )
-    _, published_ctl = ctl.paper_fuzzy(dtype=a.dtype)
-    report.plot_trajectories(
-        out / "trajectories.png",
-        run.paths,
-        np.asarray(plain_obj.paths.samples.position),
-        {
-            "published": objectives.trajectories(plain_obj, published_ctl),
-            "tuned": objectives.trajectories(plain_obj, tuned_params),
-        },
-    )
+    for name, params, label in (
+        ("memberships_before.png", published, "published parameters"),
+        ("memberships_after.png", tuned_params.fuzzy, "tuned parameters"),
+    ):
+        fig = fplot.plot_memberships(system, params, title=f"{what}: {label}")
+        plots.save(fig, out / name)
     run.timings["report"] = time.perf_counter() - start
     beats = {
         label: bool(np.all(cols["tuned"] < cols["published"]))
@@ -270,15 +294,11 @@ def write_controller_outputs(run, objective, x_tuned, tuned_cost, pso_cost, rows
     out = run.out
     report.write_json(out / "best.json", record)
     report.write_history(out / "history.csv", rows)
-    report.plot_convergence(out / "convergence.png", rows)
-    report.plot_trajectories(
-        out / "trajectories.png",
-        run.paths,
-        np.asarray(plain_obj.paths.samples.position),
-        {
-            label: objectives.trajectories(plain_obj, objective.params(v))
-            for label, v in zip(labels, vectors, strict=True)
-        },
+    _figures(
+        run,
+        rows,
+        plain_obj,
+        {label: objective.params(v) for label, v in zip(labels, vectors, strict=True)},
     )
     run.timings["report"] = time.perf_counter() - start
     _write_summary(

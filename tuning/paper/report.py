@@ -9,8 +9,10 @@
   refinement step and GA generation.
 - ``summary.md``: per path, the costs (eq. 3.1c, RMS e_xy in m) of the default,
   published and tuned parameters, without and with localisation noise.
-- figures: ``convergence.png``, ``memberships_before.png`` (the published peaks),
-  ``memberships_after.png`` (the tuned ones) and ``trajectories.png``.
+- figures (``tuning.paper.outputs``, drawn by ``tuning.plots`` and
+  ``fuzzyjax.plot``): ``convergence.png``, ``memberships_before.png`` (the
+  published peaks), ``memberships_after.png`` (the tuned ones) and
+  ``trajectories.png``.
 """
 
 from __future__ import annotations
@@ -79,64 +81,6 @@ def cost_table(names, columns: dict, title: str) -> str:
     means = " | ".join(f"**{values[k].mean():.4f}**" for k in labels)
     lines.append(f"| mean | {means} |")
     return "\n".join(lines)
-
-
-def plot_convergence(path, rows) -> None:
-    """Best cost against evaluation step, one line per stage."""
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6.5, 3.6))
-    offset = 0
-    for stage in ("pso", "refine", "ga"):
-        data = [(s, b) for st, s, b, _ in rows if st == stage]
-        if not data:
-            continue
-        steps = np.array([s for s, _ in data]) + offset
-        best = np.array([b for _, b in data], dtype=float)
-        ax.plot(steps, best, label=stage)
-        offset = steps[-1] + 1
-    ax.set_xlabel("iteration (PSO), then step (refinement), then generation (GA)")
-    ax.set_ylabel("best cost, RMS e_xy (m)")
-    ax.set_yscale("log")
-    ax.grid(True, alpha=0.3)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-
-
-def plot_memberships(path, system, params, title) -> None:
-    """The fuzzy controller's sets (``fuzzyjax.plot.plot_memberships``)."""
-    import matplotlib.pyplot as plt
-
-    from fuzzyjax import plot
-
-    fig = plot.plot_memberships(system, params, title=title)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-
-
-def plot_trajectories(path, names, references, traces: dict) -> None:
-    """One panel per path: the reference and each controller's trajectory."""
-    import matplotlib.pyplot as plt
-
-    n = len(names)
-    fig, axes = plt.subplots(1, n, figsize=(3.6 * n, 3.6), squeeze=False)
-    for i, (ax, name) in enumerate(zip(axes[0], names, strict=True)):
-        ref = np.asarray(references[i])
-        ax.plot(ref[:, 0], ref[:, 1], "k--", lw=1.0, label="reference")
-        for label, pose in traces.items():
-            p = np.asarray(pose[i])
-            ax.plot(p[:, 0], p[:, 1], lw=1.2, label=label)
-        ax.set_title(name)
-        ax.set_aspect("equal", adjustable="datalim")
-        ax.set_xlabel("x (m)")
-        ax.grid(True, alpha=0.3)
-    axes[0][0].set_ylabel("y (m)")
-    axes[0][0].legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def host(tree):

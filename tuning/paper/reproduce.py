@@ -284,6 +284,9 @@ def run(argv=None) -> dict:
         system,
         fuzzy_params,
         out / "tuning" / "history.csv",
+        "reproduction"
+        + (" --quick" if args.quick else "")
+        + (f", tuned in {args.tuned}" if args.tuned else f", seed {args.seed}"),
     )
     fj.io.save_fis(system, fuzzy_params["tuned"], out / "flc_tuned.fis")
     fj.io.save_fll(system, fuzzy_params["tuned"], out / "flc_tuned.fll")
