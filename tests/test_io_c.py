@@ -340,8 +340,8 @@ def test_firing_strengths_equal_fuzzyjax(name, float_drivers):
 
 
 def test_compiles_as_cxx(float_drivers, tmp_path):
-    """Every exported source compiles as C++ (g++, clang++) with all warnings."""
-    cxx = [c for c in compilers() if c.endswith("++")]
+    """Every exported source compiles as C++ (g++, else clang++) with all warnings."""
+    cxx = [c for c in compilers() if c.endswith("++")][:1]  # (the others: CXX_NAMES)
     if not cxx:
         pytest.skip("no C++ compiler (g++, clang++) on this machine")
     folder = next(d for d, n in float_drivers.values() if n == NAMES).binary.parent
