@@ -19,6 +19,13 @@ The public API at a glance::
 
 Everything is unbatched; ``jax.vmap`` over parameters, ``dyn.paths.stack(...)``-ed
 paths, initial poses and noise keys.
+
+Gradients through a closed loop are always finite: at every step of the scan the
+backward pass sets non-finite adjoints to zero and clips the state's adjoint (and
+each step's parameter cotangent) to a global norm of ``ADJOINT_BOUND`` (1e3), so a
+sensitive loop of thousands of steps cannot overflow into ``inf`` or NaN
+(``dynamics._adjoint``). Below the bound the gradient is exact; the forward values
+are untouched, bit for bit. ``truncate=k`` still cuts the gradient every ``k`` steps.
 """
 
 from . import controllers as controllers
@@ -27,6 +34,7 @@ from . import paths as paths
 from . import plant as plant
 from . import plants as plants
 from . import robot as robot
+from ._adjoint import ADJOINT_BOUND as ADJOINT_BOUND
 from ._closed_loop import Run as Run
 from ._closed_loop import closed_loop as closed_loop
 from ._closed_loop import closed_loop_cost as closed_loop_cost

@@ -10,7 +10,8 @@ plant's actuator limits and the state integrates over ``dt`` (see
 Both are pure, unbatched and jitted: ``jax.vmap`` them over controller parameters,
 plant parameters, references, initial states and noise keys; ``jax.grad`` them
 with respect to any of those. ``truncate=k`` stops the gradient through the state
-every ``k`` steps (the forward values are unchanged).
+every ``k`` steps (the forward values are unchanged). The backward pass bounds the
+adjoint at every step (``dynamics._adjoint``): gradients are always finite.
 
 Arguments are checked in Python before anything is traced: shapes always (the
 reference's leading axes agree, the initial state has the plant's shape, the
@@ -27,6 +28,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from . import _adjoint
 from . import noise as noise_
 from .plant import Plant
 
@@ -221,16 +223,17 @@ def _scan(
             state = jax.tree.map(
                 lambda s: jnp.where(cut, jax.lax.stop_gradient(s), s), state
             )
-        error = plant.error(plant_params, state, row)
+        state, params_k, plant_params_k = _adjoint.guard(state, params, plant_params)
+        error = plant.error(plant_params_k, state, row)
         measured = state
         if noise is not None:
             measured = plant.measure(
-                plant_params, state, noise, noise_.step_key(key, k)
+                plant_params_k, state, noise, noise_.step_key(key, k)
             )
-        observation = plant.observe(plant_params, measured, row)
-        command = controller(params, plant_params, observation, row)
-        applied = plant.actuate(plant_params, command)
-        new_state = plant.step(plant_params, state, applied, dt)
+        observation = plant.observe(plant_params_k, measured, row)
+        command = controller(params_k, plant_params_k, observation, row)
+        applied = plant.actuate(plant_params_k, command)
+        new_state = plant.step(plant_params_k, state, applied, dt)
         trace = (state, measured, observation, command, applied, error)
         return (new_state, sum_sq + error * error), trace if full else None
 
