@@ -98,3 +98,49 @@ def test_order_repair_and_robust_cost():
         objectives.paper_objective(("straight", "spiral"))
     with pytest.raises(ValueError, match="noise_seeds"):
         objectives.paper_objective(noise_seeds=-1)
+
+
+def test_refinement_reports_its_start_gradient_and_stops_early():
+    def bowl(x):
+        return jnp.sum((x - 2.0) ** 2)
+
+    x0 = jnp.array([0.0, 1.0, 5.0])
+    full = jax.jit(lambda x: refine.refine(bowl, x, steps=6, learning_rate=0.1))(x0)
+    assert int(full.steps_taken) == 6
+    # |grad| = |2 (x0 - 2)| = 2 sqrt(4 + 1 + 9).
+    assert float(full.start_grad_norm) == pytest.approx(2 * np.sqrt(14.0), rel=1e-6)
+    assert float(full.gain) == pytest.approx(1 - float(full.cost) / 14.0, rel=1e-6)
+
+    # At the minimum nothing moves: the start's update, three idle ones, then the
+    # rest are skipped; the last point (after 4 updates) is history[4].
+    at_min = jax.jit(
+        lambda x: refine.refine(bowl, x, steps=10, learning_rate=5.0, patience=3)
+    )(jnp.full(3, 2.0))
+    assert int(at_min.steps_taken) == 4 and float(at_min.start_grad_norm) == 0.0
+    history = np.asarray(at_min.history)
+    assert history.shape == (11,) and history[0] == 0.0
+    assert np.all(np.isfinite(history[:5])) and np.all(np.isinf(history[5:]))
+    assert float(at_min.cost) == 0.0 and int(at_min.best_step) == 0
+    assert float(at_min.gain) == 0.0
+
+    # Without patience the numbers are those of the full run, bit for bit.
+    same = jax.jit(
+        lambda x: refine.refine(bowl, x, steps=6, learning_rate=0.1, patience=100)
+    )(x0)
+    np.testing.assert_array_equal(np.asarray(same.history), np.asarray(full.history))
+    np.testing.assert_array_equal(np.asarray(same.params), np.asarray(full.params))
+
+    summary = refine.report(at_min, seconds=1.5)
+    assert summary["steps_taken"] == 4 and summary["seconds"] == 1.5
+    assert summary["gain_percent"] == 0.0 and summary["start_grad_norm"] == 0.0
+    with pytest.raises(ValueError, match="patience"):
+        refine.refine(bowl, x0, steps=3, patience=0)
+
+
+def test_a_non_finite_start_gradient_is_reported_as_inf():
+    def kink(x):
+        return jnp.sum(jnp.sqrt(jnp.abs(x)))  # infinite slope at 0
+
+    result = refine.refine(kink, jnp.zeros(2), steps=2, learning_rate=0.1)
+    assert np.isinf(float(result.start_grad_norm))
+    assert float(result.cost) == 0.0

@@ -16,6 +16,12 @@ differentiable scalar cost over a pytree (or flat vector) with an optax optimise
 - Keep-best: every point evaluated (the start, each iterate, the last point) is
   compared with the best so far, NaN and infinite costs never win, and the best is
   returned, so refinement never returns something worse than it was given.
+- Early stop (``patience=k``): once the best cost has not moved by more than
+  ``tolerance`` (relative) for ``k`` updates, the remaining steps are skipped
+  (``lax.cond``: no rollout runs for them; their ``history`` entries are ``+inf``).
+- The result reports what the run did: the updates taken, the global norm of the
+  gradient at the start (before zeroing and clipping), and, with ``report``, the
+  gain and the wall time, for a run's ``best.json`` and summary.
 
 The whole run is one ``lax.scan``; jit ``refine`` with ``cost_fn``, ``steps`` and
 ``optimizer`` static, or call it inside jitted code.
@@ -42,6 +48,11 @@ class RefineResult(NamedTuple):
         history: the cost of each point evaluated, ``(steps + 1,)`` (``+inf`` where
             it was not finite).
         best_step: the index in ``history`` of the best point.
+        steps_taken: the optimiser updates made (``steps`` unless it stopped
+            early; ``None`` from a refiner that does not count them).
+        start_grad_norm: the global norm of the gradient at the start, before
+            zeroing and clipping (``+inf`` if it was not finite, ``0`` when
+            ``steps`` is 0; ``None`` from a refiner that does not compute it).
     """
 
     params: Any
@@ -49,6 +60,44 @@ class RefineResult(NamedTuple):
     start_cost: jax.Array
     history: jax.Array
     best_step: jax.Array
+    steps_taken: Any = None
+    start_grad_norm: Any = None
+
+    @property
+    def gain(self):
+        """The relative gain ``1 - cost / start_cost`` (``>= 0``; 0 for an
+        infinite start)."""
+        ratio = jnp.where(jnp.isfinite(self.start_cost), self.cost / self.start_cost, 1)
+        return 1 - jnp.where(jnp.isfinite(ratio), ratio, 1)
+
+
+def report(result: RefineResult, seconds: float | None = None) -> dict:
+    """What a run records of its refinement (``best.json``, the summary).
+
+    Args:
+        result: a ``RefineResult``.
+        seconds: the refinement's wall time, if measured.
+
+    Returns:
+        A JSON-ready dict: ``start_cost``, ``cost``, ``gain`` (relative) and
+        ``gain_percent``, ``steps_taken``, ``best_step``, ``start_grad_norm``
+        and ``seconds`` (``None`` where unknown).
+    """
+
+    def number(x):
+        return None if x is None else float(x)
+
+    gain = float(result.gain)
+    return {
+        "start_cost": float(result.start_cost),
+        "cost": float(result.cost),
+        "gain": gain,
+        "gain_percent": 100.0 * gain,
+        "steps_taken": None if result.steps_taken is None else int(result.steps_taken),
+        "best_step": int(result.best_step),
+        "start_grad_norm": number(result.start_grad_norm),
+        "seconds": number(seconds),
+    }
 
 
 def make_optimizer(
@@ -106,6 +155,8 @@ def refine(
     learning_rate: float = 0.5,
     clip_norm: float | None = 1e-2,
     project=None,
+    patience: int | None = None,
+    tolerance: float = 1e-6,
 ) -> RefineResult:
     """Minimise ``cost_fn`` from ``params`` by gradient steps, keeping the best.
 
@@ -118,6 +169,9 @@ def refine(
         clip_norm: global norm to clip gradients to (``None``: no clipping).
         project: optional ``params -> params`` map onto the feasible set, applied
             after every update.
+        patience: stop after this many updates without the best cost moving by
+            more than ``tolerance`` (static); ``None``: run every step.
+        tolerance: the relative change of the best cost that counts as a move.
 
     Returns:
         A ``RefineResult``; ``result.cost <= cost_fn(params)`` whenever the start's
@@ -125,18 +179,29 @@ def refine(
     """
     if isinstance(steps, bool) or not isinstance(steps, int) or steps < 0:
         raise ValueError(f"steps must be a non-negative integer, got {steps!r}")
+    if patience is not None and (
+        isinstance(patience, bool) or not isinstance(patience, int) or patience < 1
+    ):
+        raise ValueError(f"patience must be None or a positive integer: {patience!r}")
+    if not tolerance >= 0:
+        raise ValueError(f"tolerance must be 0 or more, got {tolerance}")
     tx, needs_value_fn = make_optimizer(optimizer, learning_rate, clip_norm)
     project = (lambda p: p) if project is None else project
     value_and_grad = jax.value_and_grad(cost_fn)
 
-    def body(carry, _):
-        p, opt_state, best_p, best_cost, index, best_index = carry
+    def update(carry):
+        p, opt_state, best_p, best_cost, index, best_index, grad_norm, idle = carry
         value, grad = value_and_grad(p)
         value = _finite(value)
+        grad_norm = jnp.where(
+            index == 0, _finite(optax.global_norm(grad)).astype(dtype), grad_norm
+        )
+        moved = value < best_cost * (1 - tolerance)
         better = value < best_cost
         best_p = jax.tree.map(lambda a, b: jnp.where(better, a, b), p, best_p)
         best_cost = jnp.where(better, value, best_cost)
         best_index = jnp.where(better, index, best_index)
+        idle = jnp.where(moved, 0, idle + 1)
         if needs_value_fn:
             updates, opt_state = tx.update(
                 grad, opt_state, p, value=value, grad=grad, value_fn=cost_fn
@@ -144,14 +209,23 @@ def refine(
         else:
             updates, opt_state = tx.update(grad, opt_state, p)
         p = project(optax.apply_updates(p, updates))
-        carry = (p, opt_state, best_p, best_cost, index + 1, best_index)
-        return carry, value
+        carry = (p, opt_state, best_p, best_cost, index + 1, best_index, grad_norm)
+        return (*carry, idle), value
+
+    def skip(carry):
+        return carry, inf
+
+    def body(carry, _):
+        if patience is None:
+            return update(carry)
+        return jax.lax.cond(carry[-1] >= patience, skip, update, carry)
 
     dtype = jnp.result_type(*jax.tree.leaves(params))
     inf = jnp.asarray(jnp.inf, dtype)
     zero = jnp.zeros((), jnp.int32)
-    carry = (params, tx.init(params), params, inf, zero, zero)
-    (p, _, best_p, best_cost, index, best_index), history = jax.lax.scan(
+    norm0 = jnp.zeros((), dtype)
+    carry = (params, tx.init(params), params, inf, zero, zero, norm0, zero)
+    (p, _, best_p, best_cost, index, best_index, norm0, _), history = jax.lax.scan(
         body, carry, None, length=steps
     )
     last = _finite(cost_fn(p))
@@ -159,5 +233,12 @@ def refine(
     best_p = jax.tree.map(lambda a, b: jnp.where(better, a, b), p, best_p)
     best_index = jnp.where(better, index, best_index)
     best_cost = jnp.where(better, last, best_cost)
-    history = jnp.concatenate([history.astype(dtype), last[None].astype(dtype)])
-    return RefineResult(best_p, best_cost, history[0], history, best_index)
+    history = history.astype(dtype)
+    if steps:
+        # After an early stop the last point is the iterate at ``index``.
+        history = history.at[jnp.minimum(index, steps - 1)].set(
+            jnp.where(index < steps, last.astype(dtype), history[-1])
+        )
+    history = jnp.concatenate([history, jnp.where(index < steps, inf, last)[None]])
+    start = history[0] if steps else last
+    return RefineResult(best_p, best_cost, start, history, best_index, index, norm0)
