@@ -4,7 +4,8 @@ fuzzyjax (float32, 201-point sampled centroid) on batches of 10^3 to 10^6 inputs
 compile time reported apart; in the same run a straightforward JAX implementation
 (``jax.vmap`` of the textbook formula: every rule's clipped set on the grid, max,
 centroid) and scikit-fuzzy, simpful and pyfuzzylite on a batch they can finish. Prints
-the ratios and writes everything as JSON.
+the ratios and writes everything as JSON. Also the loading time of large .fis files
+(``benchmarks/loading.py``: 40,000 membership functions, 10,000 inputs).
 
     python benchmarks/fis.py [--quick] [--out benchmarks/fis.json]
 """
@@ -25,6 +26,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 
+import loading  # noqa: E402
 import peers  # noqa: E402
 
 import fuzzyjax as fj  # noqa: E402
@@ -202,6 +204,7 @@ def main(argv=None):
         "textbook_jax": naive,
         "peers": others,
         "ratios": ratios,
+        "loading": loading.bench(*((4000, 1000) if args.quick else (40_000, 10_000))),
     }
     Path(args.out).write_text(json.dumps(result, indent=2))
     print(f"written {args.out}")

@@ -229,15 +229,19 @@ class FuzzySystem:
     # ----------------------------------------------------------------- parameters
     def init_params(self, dtype=None) -> Params:
         """The parameters the terms and rules were built with."""
+        dt = jnp.dtype(dtype) if dtype is not None else jnp.result_type(float)
+        if not jnp.issubdtype(dt, jnp.floating):
+            raise ValueError(f"dtype must be a floating type, got {dt}")
 
         def block(variables):
             return {
-                v.name: {t.name: jnp.asarray(t.parameters, dtype) for t in v.terms}
+                v.name: {t.name: np.asarray(t.parameters, dt) for t in v.terms}
                 for v in variables
             }
 
-        weights = jnp.asarray([r.weight for r in self.rules], dtype)
-        return Params(block(self.inputs), block(self.outputs), weights)
+        weights = np.asarray([r.weight for r in self.rules], dt)
+        # one transfer of the whole tree (a large system has thousands of terms)
+        return jax.device_put(Params(block(self.inputs), block(self.outputs), weights))
 
     def check_params(self, params: Params) -> None:
         """Raise a ``ValueError`` naming the first parameter of the wrong structure."""

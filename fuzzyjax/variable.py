@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 from .membership import SHAPES, SUGENO_SHAPES
 
@@ -127,12 +128,17 @@ class Variable:
         """The variable's name with its unit, for plot axes: ``"e_d (mm)"``."""
         return f"{self.name} ({self.unit})" if self.unit else self.name
 
+    @cached_property
+    def _positions(self) -> dict[str, int]:
+        return {t.name: k for k, t in enumerate(self.terms)}
+
     def term_index(self, name: str) -> int:
         """Position of the term named ``name`` (or, failing that, of the one term
         labelled ``name``), with an error that names the variable and the choices."""
+        k = self._positions.get(name)
+        if k is not None:
+            return k
         names = self.term_names
-        if name in names:
-            return names.index(name)
         labelled = [k for k, t in enumerate(self.terms) if t.label == name]
         if len(labelled) == 1:
             return labelled[0]

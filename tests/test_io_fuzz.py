@@ -22,6 +22,7 @@ import fuzzyjax as fj
 from fuzzyjax.io import FormatError
 from fuzzyjax.io import fis as fisio
 from fuzzyjax.io import fll as fllio
+from fuzzyjax.io.common import lines, text_of
 
 CASES = int(os.environ.get("FUZZYJAX_FUZZ_CASES", "400"))
 SEED = int(os.environ.get("FUZZYJAX_FUZZ_SEED", "0"))
@@ -134,7 +135,7 @@ def check(loads, data: bytes, source: str):
         if e.line is None:  # only a file that cannot be decoded is named whole
             assert "cannot read the bytes" in e.reason, (e, data)
         else:
-            n_lines = len(fisio.lines(fisio.text_of(data, source))) if data else 0
+            n_lines = len(lines(text_of(data, source))) if data else 0
             assert 1 <= e.line <= max(n_lines, 1), (e, data)
         return "refused"
     except _Timeout:

@@ -229,3 +229,13 @@ def maximum_as(defuzzifier: str, universe, meaning: str) -> str | None:
     if hi <= 0:
         return table[_MIRROR[defuzzifier]]
     return None
+
+
+def first_repeat(names) -> tuple[int, int] | None:
+    """``(k, j)`` for the first name at position ``k`` that repeats position ``j``."""
+    seen: dict = {}
+    for k, name in enumerate(names):
+        if name in seen:
+            return k, seen[name]
+        seen[name] = k
+    return None

@@ -1,0 +1,101 @@
+"""The .fis format's vocabulary: membership-function types and their parameter
+order, operator and defuzzifier names, MATLAB's defaults and key spellings."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class _MF:
+    """A .fis membership-function type: our shape and the parameter permutation.
+
+    ``order[i]`` is the .fis position of our parameter ``i`` (``None``: any count, as
+    for ``linear``).
+    """
+
+    shape: str
+    order: tuple[int, ...] | None
+    matlab: bool = True
+
+
+_MFS: dict[str, _MF] = {
+    "trimf": _MF("triangle", (0, 1, 2)),
+    "trapmf": _MF("trapezoid", (0, 1, 2, 3)),
+    "gaussmf": _MF("gaussian", (1, 0)),
+    "gauss2mf": _MF("gaussian2", (1, 0, 3, 2)),
+    "gbellmf": _MF("bell", (0, 1, 2)),
+    "sigmf": _MF("sigmoid", (0, 1)),
+    "dsigmf": _MF("sigmoid_difference", (0, 1, 2, 3)),
+    "psigmf": _MF("sigmoid_product", (0, 1, 2, 3)),
+    "smf": _MF("sshape", (0, 1)),
+    "zmf": _MF("zshape", (0, 1)),
+    "pimf": _MF("pishape", (0, 1, 2, 3)),
+    "constant": _MF("constant", (0,)),
+    "linear": _MF("linear", None),
+    "rectmf": _MF("rectangle", (0, 1), matlab=False),
+    "rampmf": _MF("ramp", (0, 1), matlab=False),
+    "cosinemf": _MF("cosine", (0, 1), matlab=False),
+    "spikemf": _MF("spike", (0, 1), matlab=False),
+    "concavemf": _MF("concave", (0, 1), matlab=False),
+}
+_SHAPE_TO_MF = {mf.shape: name for name, mf in _MFS.items()}
+
+_AND = {"min": "min", "prod": "product"}
+_OR = {"max": "max", "probor": "probor"}
+_IMP = {"min": "min", "prod": "product"}
+_AGG = {"max": "max", "sum": "sum", "probor": "probor"}
+_DEFUZZ = {
+    "mamdani": {m: m for m in ("centroid", "bisector", "mom", "som", "lom")},
+    "sugeno": {"wtaver": "weighted_average", "wtsum": "weighted_sum"},
+}
+# MATLAB's defaults for a new system of each type (used when a key is absent).
+_DEFAULTS = {
+    "mamdani": {
+        "andmethod": "min",
+        "ormethod": "max",
+        "impmethod": "min",
+        "aggmethod": "max",
+        "defuzzmethod": "centroid",
+    },
+    "sugeno": {
+        "andmethod": "prod",
+        "ormethod": "probor",
+        "impmethod": "prod",
+        "aggmethod": "sum",
+        "defuzzmethod": "wtaver",
+    },
+}
+_SYSTEM_KEYS = (
+    "name",
+    "type",
+    "version",
+    "numinputs",
+    "numoutputs",
+    "numrules",
+    "andmethod",
+    "ormethod",
+    "impmethod",
+    "aggmethod",
+    "defuzzmethod",
+)
+_VARIABLE_KEYS = ("name", "range", "nummfs")
+
+# MATLAB evalfis's default number of output samples.
+MATLAB_RESOLUTION = 101
+
+
+def key_name(key: str) -> str:
+    """MATLAB's spelling of a lower-cased .fis key."""
+    names = {
+        "numinputs": "NumInputs",
+        "numoutputs": "NumOutputs",
+        "numrules": "NumRules",
+        "nummfs": "NumMFs",
+        "andmethod": "AndMethod",
+        "ormethod": "OrMethod",
+        "impmethod": "ImpMethod",
+        "aggmethod": "AggMethod",
+        "defuzzmethod": "DefuzzMethod",
+    }
+    return names.get(key, key.capitalize())

@@ -1,0 +1,156 @@
+"""Tokenising and grammar of .fis text: sections, ``Key=value`` lines, quoted
+text, numbers and arrays, each error naming the file and the line."""
+
+from __future__ import annotations
+
+import math
+import re
+import warnings
+from dataclasses import dataclass, field
+
+from ._fis_format import key_name
+from .common import (
+    FormatError,
+    lines,
+    parse_number,
+    strip_comment,
+)
+
+_SECTION = re.compile(r"^\[\s*([A-Za-z]+)\s*(\d*)\s*\]$")
+_KEY = re.compile(r"^([A-Za-z][A-Za-z0-9_]*)\s*=\s*(.*)$")
+_MF_VALUE = re.compile(r"^'(.*)'\s*:\s*'([^']*)'\s*,\s*\[(.*)\]$")
+_RULE = re.compile(r"^([^,]*),([^(]*)\(([^)]*)\)\s*:\s*(\S+)$")
+_GRID_COMMENT = re.compile(r"^%\s*fuzzyjax:\s*(.*)$")
+_SPACE = " \t\f\v"  # stripped around lines and values (not inside quotes)
+
+
+class FisWarning(UserWarning):
+    """A .fis file read the way MATLAB's ``readfis`` reads it, with a guess made."""
+
+
+@dataclass
+class _Section:
+    name: str  # "system", "input", "output", "rules"
+    index: int  # 1-based for inputs and outputs, 0 otherwise
+    line: int
+    keys: dict = field(default_factory=dict)  # lower key -> (value, line)
+    rows: list = field(default_factory=list)  # (line, text) for [Rules]
+    last_line: int = 0
+
+
+class _Grammar:
+    """Splits one .fis text into sections; every error names ``source`` and a line."""
+
+    def __init__(self, text: str, source: str):
+        self.source = source
+        self.lines = lines(text)
+        self.end = len(self.lines)
+        self.sections: list[_Section] = []
+        self.by_key: dict[tuple[str, int], _Section] = {}
+        self.grid_options: dict[str, str] = {}
+
+    def fail(self, line, reason):
+        raise FormatError(self.source, line, reason)
+
+    def warn(self, line, reason):
+        warnings.warn(f"{self.source}, line {line}: {reason}", FisWarning, stacklevel=5)
+
+    def fail_end(self, reason):
+        raise FormatError(
+            self.source, max(self.end, 1), f"{reason}, but the file ends here"
+        )
+
+    # ------------------------------------------------------------------ lexing
+    def split(self) -> None:
+        current = None
+        for n, raw in enumerate(self.lines, start=1):
+            line = raw.strip(_SPACE)
+            if not line:
+                continue
+            if line[0] in "%#":
+                m = _GRID_COMMENT.match(line)
+                if m and current is None:
+                    for word in m.group(1).split():
+                        key, _, value = word.partition("=")
+                        self.grid_options[key.strip().lower()] = value.strip()
+                continue
+            line = strip_comment(line, "%").strip(_SPACE)  # a trailing comment
+            if not line:
+                continue
+            m = _SECTION.match(line)
+            if m:
+                name, index = m.group(1).lower(), m.group(2)
+                if name not in ("system", "input", "output", "rules"):
+                    self.fail(
+                        n,
+                        f"unknown section [{m.group(1)}{index}] (expected [System], "
+                        "[InputN], [OutputN] or [Rules])",
+                    )
+                if (name in ("input", "output")) != bool(index):
+                    self.fail(n, f"cannot read section header {line!r}")
+                current = _Section(name, int(index or 0), n, last_line=n)
+                seen = self.by_key.get((current.name, current.index))
+                if seen is not None:
+                    self.fail(n, f"section {line} repeats line {seen.line}")
+                self.sections.append(current)
+                self.by_key[(current.name, current.index)] = current
+                continue
+            if current is None:
+                self.fail(n, f"expected [System] before {line!r}")
+            current.last_line = n
+            if current.name == "rules":
+                current.rows.append((n, line))
+                continue
+            m = _KEY.match(line)
+            if not m:
+                self.fail(n, f"expected 'Key=value', got {line!r}")
+            key = m.group(1).lower()
+            if key in current.keys:
+                self.fail(
+                    n,
+                    f"{m.group(1)} repeats line {current.keys[key][1]} in its section",
+                )
+            current.keys[key] = (m.group(2).strip(_SPACE), n)
+
+    def section(self, name, index=0) -> _Section | None:
+        return self.by_key.get((name, index))
+
+    # ----------------------------------------------------------------- values
+    def required(self, s: _Section, key: str, label: str):
+        if key not in s.keys:
+            where = f"[{label}] (line {s.line})"
+            if s is self.sections[-1]:
+                self.fail_end(f"{where} needs {key_name(key)}")
+            self.fail(s.line, f"{where} has no {key_name(key)}")
+        return s.keys[key]
+
+    def string(self, value: str, line: int) -> str:
+        if len(value) >= 2 and value[0] == value[-1] == "'":
+            return value[1:-1]
+        if "'" in value:
+            self.fail(line, f"cannot read the quoted text {value!r}")
+        return value
+
+    def integer(self, value: str, line: int, what: str) -> int:
+        try:
+            x = parse_number(value)
+        except ValueError:
+            x = math.nan
+        if not (math.isfinite(x) and x.is_integer()):
+            self.fail(line, f"{what} must be a whole number, got {value!r}")
+        return int(x)
+
+    def numbers(self, text: str, line: int, what: str) -> list[float]:
+        out = []
+        for word in text.replace(",", " ").split():
+            try:
+                out.append(parse_number(word))
+            except ValueError:
+                self.fail(line, f"{what}: {word!r} is not a number")
+        return out
+
+    def array(self, value: str, line: int, what: str) -> list[float]:
+        v = value.strip()
+        if not (v.startswith("[") and v.endswith("]")):
+            self.fail(line, f"{what} must be written [numbers ...], got {value!r}")
+        return self.numbers(v[1:-1], line, what)

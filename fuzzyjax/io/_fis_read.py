@@ -1,0 +1,363 @@
+"""Mapping a .fis file to a ``FuzzySystem``: variables, terms, rules, operators
+and the output grid (see ``fuzzyjax.io.fis`` for what is read and refused)."""
+
+from __future__ import annotations
+
+import math
+import re
+
+from ..membership import SHAPES
+from ..rules import Rule
+from ..system import FuzzySystem, Params
+from ..variable import Term, Variable, unique_names
+from ._fis_format import (
+    _AGG,
+    _AND,
+    _DEFAULTS,
+    _DEFUZZ,
+    _IMP,
+    _MFS,
+    _OR,
+    _SYSTEM_KEYS,
+    _VARIABLE_KEYS,
+    MATLAB_RESOLUTION,
+    key_name,
+)
+from ._fis_grammar import _MF_VALUE, _RULE, _Grammar, _Section
+from .common import (
+    first_repeat,
+    read_source,
+    text_of,
+)
+
+
+class _Reader(_Grammar):
+    """Builds the system from the parsed sections."""
+
+    def method(self, system: _Section, key: str, table: dict, kind: str) -> str:
+        if key not in system.keys:
+            return table[_DEFAULTS[kind][key]]
+        value, line = system.keys[key]
+        name = self.string(value, line)
+        if name.lower() not in table:
+            self.fail(
+                line,
+                f"{key_name(key)} {name!r} is not supported (expected one of "
+                f"{', '.join(repr(k) for k in table)})",
+            )
+        return table[name.lower()]
+
+    def variable(self, label, index, kind, n_inputs, count) -> Variable:
+        s = self.section(label.lower(), index)
+        if s is None:
+            n, n_line = count
+            reason = f"Num{label}s={n} (line {n_line}) needs [{label}{index}]"
+            later = [x for x in self.sections if x.name == label.lower()]
+            if not any(x.index > index for x in later):
+                self.fail_end(reason)
+            self.fail(n_line, reason)
+        header = f"{label}{index}"
+        v_name, v_line = self.required(s, "name", header)
+        name = self.string(v_name, v_line)
+        r_value, r_line = self.required(s, "range", header)
+        universe = self.array(r_value, r_line, f"Range of {name!r}")
+        if len(universe) != 2:
+            self.fail(r_line, f"Range of {name!r} needs 2 numbers [lo hi]")
+        if not (all(math.isfinite(u) for u in universe) and universe[0] < universe[1]):
+            self.fail(r_line, f"Range of {name!r} needs finite lo < hi, got {universe}")
+        n_value, n_line = self.required(s, "nummfs", header)
+        n_mfs = self.integer(n_value, n_line, "NumMFs")
+        mf_keys = {}
+        for key, (value, line) in s.keys.items():
+            if key in _VARIABLE_KEYS:
+                continue
+            m = re.fullmatch(r"mf(\d+)", key)
+            if not m:
+                self.fail(
+                    line,
+                    f"unknown key {key!r} in [{header}] (expected Name, Range, "
+                    "NumMFs, MF1, MF2, ...)",
+                )
+            mf_keys[int(m.group(1))] = (value, line)
+        for k in sorted(mf_keys):
+            if not 1 <= k <= n_mfs:
+                self.fail(
+                    mf_keys[k][1],
+                    f"MF{k} beyond NumMFs={n_mfs} (line {n_line}) of {name!r}",
+                )
+        terms = []
+        for k in range(1, n_mfs + 1):
+            if k not in mf_keys:
+                reason = f"{name!r} has NumMFs={n_mfs} (line {n_line}) but no MF{k}"
+                if s is self.sections[-1]:
+                    self.fail_end(reason)
+                self.fail(s.last_line, reason)
+            terms.append(self.term(*mf_keys[k], k, name, label, kind, n_inputs))
+        if not terms:
+            self.fail(n_line, f"{name!r} needs at least one membership function")
+        # MATLAB allows two MFs with one name (rules use indices): the label stays,
+        # the key of the later one gets its index (variable.unique_names).
+        keys = unique_names(t.label for t in terms)
+        terms = [
+            t if k == t.name else Term(k, t.shape, t.parameters, t.label)
+            for k, t in zip(keys, terms, strict=True)
+        ]
+        return Variable(name, tuple(universe), tuple(terms))
+
+    def term(self, value, line, k, var, label, kind, n_inputs) -> Term:
+        m = _MF_VALUE.match(value)
+        if not m:
+            self.fail(line, f"MF{k} of {var!r}: expected 'name':'type',[parameters]")
+        name, mf_type, text = m.group(1), m.group(2).strip(), m.group(3)
+        mf = _MFS.get(mf_type.lower())
+        if mf is None:
+            self.fail(
+                line,
+                f"MF{k} {name!r} of {var!r}: membership function {mf_type!r} is not "
+                f"supported (supported: {', '.join(_MFS)})",
+            )
+        sugeno_mf = mf.shape in ("constant", "linear")
+        if label == "Output" and kind == "sugeno" and not sugeno_mf:
+            self.fail(
+                line, f"a Sugeno output needs 'constant' or 'linear', not {mf_type!r}"
+            )
+        if (label == "Input" or kind == "mamdani") and sugeno_mf:
+            self.fail(
+                line,
+                f"{mf_type!r} is a Sugeno output function; a {kind} {label.lower()} "
+                "needs a membership function",
+            )
+        params = self.numbers(text, line, f"MF{k} {name!r}")
+        expected = n_inputs + 1 if mf.order is None else len(mf.order)
+        if len(params) != expected:
+            spec = (
+                "one coefficient per input, then a constant"
+                if mf.order is None
+                else " ".join(SHAPES[mf.shape].parameters)
+                if mf.shape in SHAPES
+                else "c"
+            )
+            self.fail(
+                line,
+                f"MF{k} {name!r} of {var!r}: {mf_type} takes {expected} parameters "
+                f"({spec}), got {len(params)}",
+            )
+        ours = params if mf.order is None else [params[i] for i in mf.order]
+        try:
+            return Term(name, mf.shape, tuple(ours))
+        except ValueError as e:
+            self.fail(line, f"MF{k} of {var!r}: {e}")
+
+    def rule(self, line, text, inputs, outputs) -> Rule:
+        n_in, n_out = len(inputs), len(outputs)
+        m = _RULE.match(text)
+        if m:
+            ins = self.numbers(m.group(1), line, "rule")
+            outs = self.numbers(m.group(2), line, "rule")
+            weight = self.numbers(m.group(3), line, "rule weight")
+            conn = self.numbers(m.group(4), line, "rule connective")
+            if len(weight) != 1 or len(conn) != 1:
+                self.fail(line, "expected one weight in (...) and one connective")
+        else:  # the old form without punctuation: inputs outputs weight connective
+            values = self.numbers(text.replace(":", " "), line, "rule")
+            if len(values) != n_in + n_out + 2:
+                self.fail(
+                    line,
+                    f"expected a rule 'i1 ... i{n_in}, o1 ... o{n_out} (weight) : "
+                    f"1|2', got {text!r}",
+                )
+            ins, outs = values[:n_in], values[n_in : n_in + n_out]
+            weight, conn = values[-2:-1], values[-1:]
+        if len(ins) != n_in or len(outs) != n_out:
+            self.fail(
+                line,
+                f"a rule needs {n_in} input and {n_out} output indices, got "
+                f"{len(ins)} and {len(outs)}",
+            )
+        antecedent, consequent = [], []
+        for v, x in zip(inputs, ins, strict=True):
+            k = self.index(x, line, v)
+            if k:
+                antecedent.append((v.name, v.terms[abs(k) - 1].name, k < 0))
+        for v, x in zip(outputs, outs, strict=True):
+            k = self.index(x, line, v)
+            if k < 0:
+                self.fail(
+                    line,
+                    f"negated consequent (index {k} for output {v.name!r}) is not "
+                    "supported",
+                )
+            if k:
+                consequent.append((v.name, v.terms[k - 1].name))
+        if not antecedent:
+            self.fail(line, "a rule needs at least one input index other than 0")
+        if not consequent:
+            self.fail(line, "a rule needs at least one output index other than 0")
+        if conn[0] not in (1.0, 2.0):
+            self.fail(line, f"connective must be 1 (AND) or 2 (OR), got {conn[0]:g}")
+        w = weight[0]
+        if not (math.isfinite(w) and 0.0 <= w <= 1.0):
+            self.fail(line, f"rule weight must be in [0, 1], got {w:g}")
+        return Rule(
+            tuple(antecedent), tuple(consequent), "and" if conn[0] == 1 else "or", w
+        )
+
+    def index(self, x: float, line: int, v: Variable) -> int:
+        if not (math.isfinite(x) and x.is_integer()):
+            self.fail(line, f"index {x:g} for {v.name!r} is not a whole number")
+        k = int(x)
+        if abs(k) > len(v.terms):
+            self.fail(
+                line,
+                f"index {k} names a membership function {v.name!r} does not have "
+                f"(it has {len(v.terms)}: {', '.join(v.term_names)})",
+            )
+        return k
+
+    # ------------------------------------------------------------------ whole
+    def system(self, resolution, grid) -> FuzzySystem:
+        self.split()
+        system = self.section("system")
+        if system is None:
+            if not self.sections:
+                self.fail_end("expected a [System] section")
+            self.fail(self.sections[0].line, "expected [System] first")
+        for key, (_, line) in system.keys.items():
+            if key not in _SYSTEM_KEYS:
+                self.fail(
+                    line,
+                    f"unknown key {key!r} in [System] (expected "
+                    f"{', '.join(key_name(k) for k in _SYSTEM_KEYS)})",
+                )
+        kind_value, kind_line = self.required(system, "type", "System")
+        kind = self.string(kind_value, kind_line).lower()
+        if kind not in ("mamdani", "sugeno"):
+            self.fail(
+                kind_line, f"Type {kind!r} is not supported ('mamdani' or 'sugeno')"
+            )
+        counts = {}
+        for key, label in (("numinputs", "Input"), ("numoutputs", "Output")):
+            value, line = self.required(system, key, "System")
+            counts[label] = (self.integer(value, line, key_name(key)), line)
+            n, n_line = counts[label]
+            if n < 1:
+                self.fail(n_line, f"{key_name(key)} must be at least 1")
+            for s in self.sections:
+                if s.name == label.lower() and not 1 <= s.index <= n:
+                    self.fail(
+                        s.line,
+                        f"[{label}{s.index}] beyond {key_name(key)}={n} "
+                        f"(line {n_line})",
+                    )
+        name = "fuzzy"
+        if "name" in system.keys:
+            name = self.string(*system.keys["name"])
+        methods = dict(
+            and_method=self.method(system, "andmethod", _AND, kind),
+            or_method=self.method(system, "ormethod", _OR, kind),
+            implication=self.method(system, "impmethod", _IMP, kind),
+            aggregation=self.method(system, "aggmethod", _AGG, kind),
+            defuzzifier=self.method(system, "defuzzmethod", _DEFUZZ[kind], kind),
+        )
+        n_in = counts["Input"][0]
+        inputs = tuple(
+            self.variable("Input", i, kind, n_in, counts["Input"])
+            for i in range(1, n_in + 1)
+        )
+        outputs = tuple(
+            self.variable("Output", i, kind, n_in, counts["Output"])
+            for i in range(1, counts["Output"][0] + 1)
+        )
+        for label, variables in (("Input", inputs), ("Output", outputs)):
+            repeat = first_repeat(v.name for v in variables)
+            if repeat:
+                k, j = repeat
+                first = self.section(label.lower(), j + 1)
+                self.fail(
+                    self.section(label.lower(), k + 1).keys["name"][1],
+                    f"[{label}{k + 1}] has the name {variables[k].name!r} of "
+                    f"[{label}{first.index}] (line {first.line}); an input and an "
+                    "output may share a name, two inputs or two outputs may not",
+                )
+        rules_section = self.section("rules")
+        rows = rules_section.rows if rules_section else []
+        rules = [self.rule(n, text, inputs, outputs) for n, text in rows]
+        if "numrules" in system.keys:
+            value, line = system.keys["numrules"]
+            n_rules = self.integer(value, line, "NumRules")
+            if n_rules != len(rules) and rules:
+                # MATLAB's readfis reads the rules present, whatever NumRules says.
+                self.warn(
+                    line,
+                    f"NumRules={n_rules} but [Rules] (line {rules_section.line}) has "
+                    f"{len(rules)} rules; the {len(rules)} rules are used",
+                )
+        if not rules:
+            self.fail_end("expected at least one rule in [Rules]")
+        resolution, grid = self.grid(resolution, grid, kind)
+        try:
+            return FuzzySystem(
+                inputs,
+                outputs,
+                tuple(rules),
+                kind=kind,
+                resolution=resolution,
+                grid=grid,
+                name=name,
+                **methods,
+            )
+        except ValueError as e:
+            self.fail(None, str(e))
+
+    def grid(self, resolution, grid, kind):
+        if kind == "sugeno":  # no output grid: keep the system's defaults
+            return resolution or 201, grid or "endpoints"
+        options = self.grid_options
+        if resolution is None:
+            text = options.get("resolution")
+            if text is not None:
+                try:
+                    resolution = int(text)
+                except ValueError:
+                    resolution = None
+            if resolution is None:
+                resolution = MATLAB_RESOLUTION
+        if grid is None:
+            grid = options.get("grid", "endpoints")
+            if grid not in ("endpoints", "midpoints"):
+                grid = "endpoints"
+        return resolution, grid
+
+
+def loads(
+    text: str, source: str = "<string>", *, resolution=None, grid=None
+) -> tuple[FuzzySystem, Params]:
+    """A system and its parameters from the text of a .fis file (see ``load_fis``).
+
+    ``text`` is a ``str`` or the file's bytes (decoded as ``load_fis`` decodes them).
+    """
+    system = _Reader(text_of(text, source), source).system(resolution, grid)
+    return system, system.init_params()
+
+
+def load_fis(
+    path, *, resolution: int | None = None, grid: str | None = None
+) -> tuple[FuzzySystem, Params]:
+    """Read a MATLAB ``.fis`` file.
+
+    Args:
+        path: the file.
+        resolution: output samples for a Mamdani system; default: the file's
+            ``% fuzzyjax:`` comment if it has one, else 101 (MATLAB's evalfis).
+        grid: ``"endpoints"`` or ``"midpoints"``; default as for ``resolution``,
+            else ``"endpoints"`` (MATLAB).
+
+    Returns:
+        ``(system, params)``, as ``fuzzyjax.presets.paper_controller`` returns them.
+
+    Raises:
+        FormatError: naming the file, the line and what was expected; nothing is
+            returned from a file with any error.
+    """
+    text, source = read_source(path)
+    return loads(text, source, resolution=resolution, grid=grid)

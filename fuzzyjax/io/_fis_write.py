@@ -1,0 +1,163 @@
+"""Writing a ``FuzzySystem`` with its parameters as .fis text (see
+``fuzzyjax.io.fis`` for what is refused)."""
+
+from __future__ import annotations
+
+import math
+
+from ..system import FuzzySystem, Params
+from ._fis_format import _AGG, _AND, _DEFUZZ, _IMP, _MFS, _OR, _SHAPE_TO_MF
+from .common import (
+    bake,
+    maximum_as,
+    number,
+    write_text,
+)
+
+
+def _refuse(reason: str):
+    raise ValueError(f"cannot write .fis: {reason}")
+
+
+def _quoted(text: str, what: str) -> str:
+    bad = [c for c in ("'", "\n", "\r") if c in text]
+    if bad:
+        _refuse(
+            f"{what} {text!r} contains {bad[0]!r}: .fis quotes names in single quotes "
+            "on one line, with no escape"
+        )
+    return f"'{text}'"
+
+
+def _mf_line(k, var, term, label, fuzzylite_mfs) -> str:
+    where = f"{label} {var.name!r}, term {term.name!r}"
+    mf_name = _SHAPE_TO_MF.get(term.shape)
+    if mf_name is None:
+        _refuse(f"{where}: shape {term.shape!r} has no .fis membership function")
+    mf = _MFS[mf_name]
+    if not mf.matlab and not fuzzylite_mfs:
+        _refuse(
+            f"{where}: {term.shape} would be {mf_name!r}, which MATLAB cannot read "
+            "(pass fuzzylite_mfs=True to write fuzzylite's extension)"
+        )
+    p = term.parameters
+    if term.shape == "trapezoid":
+        a, b, c, d = p
+        if (math.isinf(a) and a != b) or (math.isinf(d) and c != d):
+            _refuse(
+                f"{where}: an infinite foot needs an infinite shoulder too "
+                f"(a = b = -inf or c = d = inf), got {p}"
+            )
+    elif not all(math.isfinite(x) for x in p):
+        _refuse(
+            f"{where}: infinite parameters {p}; .fis writes only trapezoid open "
+            "shoulders as Inf"
+        )
+    values = p if mf.order is None else [None] * len(p)
+    if mf.order is not None:
+        for ours, theirs in enumerate(mf.order):
+            values[theirs] = p[ours]
+    text = " ".join(number(x, inf="Inf") for x in values)
+    return f"MF{k}={_quoted(term.label, 'term name')}:'{mf_name}',[{text}]"
+
+
+def _inverse(table: dict, value: str, what: str) -> str:
+    for k, v in table.items():
+        if v == value:
+            return k
+    _refuse(f"{what} {value!r} has no .fis name")
+
+
+def _matlab_method(s: FuzzySystem) -> str:
+    """The defuzzifier by MATLAB's name: fuzzylite's leftmost / rightmost maximum
+    become som / lom where every output range has one sign."""
+    methods = {maximum_as(s.defuzzifier, v.universe, "absolute") for v in s.outputs}
+    if len(methods) != 1 or None in methods:
+        _refuse(
+            f"defuzzifier {s.defuzzifier!r} (fuzzylite's, by position) differs from "
+            "MATLAB's som / lom (by absolute value) on outputs whose ranges hold both "
+            "signs or differ in sign"
+        )
+    return methods.pop()
+
+
+def dumps(system: FuzzySystem, params: Params, *, fuzzylite_mfs: bool = False) -> str:
+    """The .fis text of ``system`` with the values in ``params`` (see ``save_fis``)."""
+    s = bake(system, params, ".fis")
+    for v, d, value in zip(
+        s.outputs,
+        s.defaults or (None,) * len(s.outputs),
+        s.default_values(),
+        strict=True,
+    ):
+        if d is not None and value != v.midpoint:
+            _refuse(
+                f"output {v.name!r} has default {value:g} where no rule fires; .fis "
+                f"has no default (MATLAB returns the range midpoint {v.midpoint:g})"
+            )
+    lines = []
+    if s.kind == "mamdani":
+        lines.append(f"% fuzzyjax: resolution={s.resolution} grid={s.grid}")
+    lines += [
+        "[System]",
+        f"Name={_quoted(s.name, 'system name')}",
+        f"Type='{s.kind}'",
+        "Version=2.0",
+        f"NumInputs={len(s.inputs)}",
+        f"NumOutputs={len(s.outputs)}",
+        f"NumRules={len(s.rules)}",
+        f"AndMethod='{_inverse(_AND, s.and_method, 'and_method')}'",
+        f"OrMethod='{_inverse(_OR, s.or_method, 'or_method')}'",
+        f"ImpMethod='{_inverse(_IMP, s.implication, 'implication')}'",
+        f"AggMethod='{_inverse(_AGG, s.aggregation, 'aggregation')}'",
+        f"DefuzzMethod='{_inverse(_DEFUZZ[s.kind], _matlab_method(s), 'defuzzifier')}'",
+    ]
+    for label, variables in (("Input", s.inputs), ("Output", s.outputs)):
+        for i, v in enumerate(variables, start=1):
+            lo, hi = v.universe
+            lines += [
+                "",
+                f"[{label}{i}]",
+                f"Name={_quoted(v.name, 'variable name')}",
+                f"Range=[{number(lo)} {number(hi)}]",
+                f"NumMFs={len(v.terms)}",
+            ]
+            lines += [
+                _mf_line(k, v, t, label.lower(), fuzzylite_mfs)
+                for k, t in enumerate(v.terms, start=1)
+            ]
+    lines += ["", "[Rules]"]
+    tables = s.tables
+    for r, rule in enumerate(s.rules):
+        ins = [
+            0 if k < 0 else (-(k + 1) if neg else k + 1)
+            for k, neg in zip(tables.antecedent[r], tables.negated[r], strict=True)
+        ]
+        outs = [0 if k < 0 else k + 1 for k in tables.consequent[r]]
+        lines.append(
+            f"{' '.join(map(str, ins))}, {' '.join(map(str, outs))} "
+            f"({number(rule.weight)}) : {2 if rule.connective == 'or' else 1}"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def save_fis(
+    system: FuzzySystem, params: Params, path, *, fuzzylite_mfs: bool = False
+) -> None:
+    """Write ``system`` with the parameter values in ``params`` as a MATLAB ``.fis``.
+
+    The terms and rule weights written are those of ``params`` (tuned values), not the
+    system's initial ones; weights are clipped to [0, 1] as ``evaluate`` clips them.
+
+    Args:
+        system: the structure.
+        params: its parameters.
+        path: the file to write (replaced whole, never half-written).
+        fuzzylite_mfs: also write shapes only fuzzylite reads in a .fis (rectangle,
+            ramp, cosine, spike, concave); MATLAB cannot read such a file.
+
+    Raises:
+        ValueError: naming what the .fis format cannot express (see the module
+            docstring); nothing is written then.
+    """
+    write_text(path, dumps(system, params, fuzzylite_mfs=fuzzylite_mfs))

@@ -1,0 +1,320 @@
+"""Mapping a .fll file to a ``FuzzySystem``: rules, operators and the whole
+system (see ``fuzzyjax.io.fll`` for what is read and refused)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+from ..rules import Rule
+from ..system import FuzzySystem, Params
+from ..variable import Variable
+from ._fll_format import _AGGREGATIONS, _SNORMS, _TNORMS, HEDGES
+from ._fll_grammar import _split
+from ._fll_variables import _Variables
+from .common import (
+    first_repeat,
+    parse_number,
+    read_source,
+    text_of,
+)
+
+
+class _Reader(_Variables):
+    """Builds the system from the parsed blocks."""
+
+    def rule(self, line, text, inputs, outputs) -> Rule:
+        tokens = text.replace("(", " ( ").replace(")", " ) ").split()
+        if not tokens or tokens[0] != "if" or "then" not in tokens:
+            self.fail(line, f"expected 'if ... then ... [with w]', got {text!r}")
+        t = tokens.index("then")
+        premise, conclusion = tokens[1:t], tokens[t + 1 :]
+        weight = 1.0
+        if "with" in conclusion:
+            w = len(conclusion) - 1 - conclusion[::-1].index("with")
+            if w != len(conclusion) - 2:
+                self.fail(line, "expected one number after 'with'")
+            try:
+                weight = parse_number(conclusion[-1])
+            except ValueError:
+                self.fail(line, f"rule weight {conclusion[-1]!r} is not a number")
+            if not (math.isfinite(weight) and 0.0 <= weight <= 1.0):
+                self.fail(line, f"rule weight must be in [0, 1], got {conclusion[-1]}")
+            conclusion = conclusion[:w]
+        joins = {w for w in premise if w in ("and", "or")}
+        if len(joins) > 1:
+            self.fail(
+                line,
+                "a rule mixing 'and' and 'or' is not supported; split it into rules "
+                "with one connective each",
+            )
+        depth = 0
+        for word in premise:
+            depth += {"(": 1, ")": -1}.get(word, 0)
+            if depth < 0:
+                break
+        if depth != 0:
+            self.fail(line, "unbalanced parentheses in the rule's premise")
+        # With a single connective, parentheses do not change the meaning.
+        premise = [w for w in premise if w not in ("(", ")")]
+        connective = joins.pop() if joins else "and"
+        by_name = {v.name: v for v in inputs}
+        output_names = {v.name: v for v in outputs}
+        antecedent = []
+        for clause in _split(premise, connective):
+            var, negated, term = self.clause(line, clause, allow_not=True)
+            if var in output_names:
+                self.fail(
+                    line,
+                    f"output {var!r} used in a premise (a chained engine) is not "
+                    "supported",
+                )
+            if var not in by_name:
+                self.fail(
+                    line, f"no input variable {var!r} (inputs: {', '.join(by_name)})"
+                )
+            self.check_term(line, by_name[var], term)
+            antecedent.append((var, term, negated))
+        consequent = []
+        for clause in _split(conclusion, "and"):
+            var, _, term = self.clause(line, clause, allow_not=False)
+            if var not in output_names:
+                self.fail(
+                    line,
+                    f"no output variable {var!r} (outputs: {', '.join(output_names)})",
+                )
+            self.check_term(line, output_names[var], term)
+            consequent.append((var, term))
+        try:
+            return Rule(tuple(antecedent), tuple(consequent), connective, weight)
+        except ValueError as e:
+            self.fail(line, str(e))
+
+    def clause(self, line, words, allow_not):
+        if len(words) < 3 or words[1] != "is":
+            self.fail(line, f"expected 'variable is term', got {' '.join(words)!r}")
+        var, middle, term = words[0], words[2:-1], words[-1]
+        negated = False
+        for hedge in middle:
+            if hedge == "not" and allow_not and not negated:
+                negated = True
+                continue
+            self.fail(
+                line,
+                f"hedge {hedge!r} in {' '.join(words)!r} is not supported"
+                + (" (only 'not')" if allow_not else " in a consequent"),
+            )
+        if term in HEDGES:
+            self.fail(line, f"hedge {term!r} in {' '.join(words)!r} is not supported")
+        return var, negated, term
+
+    def check_term(self, line, variable: Variable, term: str) -> None:
+        if term not in variable.term_names:
+            self.fail(
+                line,
+                f"{variable.name!r} has no term {term!r} (terms: "
+                f"{', '.join(variable.term_names)})",
+            )
+
+    # ------------------------------------------------------------------ whole
+    def system(self) -> FuzzySystem:
+        self.split()
+        engines = [b for b in self.blocks if b.kind == "Engine"]
+        if len(engines) > 1:
+            self.fail(
+                engines[1].line, f"second Engine (first on line {engines[0].line})"
+            )
+        name = engines[0].name if engines and engines[0].name else "fuzzy"
+        in_blocks = [b for b in self.blocks if b.kind == "InputVariable"]
+        out_blocks = [b for b in self.blocks if b.kind == "OutputVariable"]
+        rule_blocks = [b for b in self.blocks if b.kind == "RuleBlock"]
+        if not in_blocks:
+            self.fail_end("expected an InputVariable")
+        if not out_blocks:
+            self.fail_end("expected an OutputVariable")
+        if not rule_blocks:
+            self.fail_end("expected a RuleBlock")
+        for b in out_blocks:
+            if self.boolean(b, "lock-previous", False):
+                self.fail(
+                    b.keys["lock-previous"][1],
+                    "lock-previous: true (keeping the last value when no rule fires) "
+                    "is not supported",
+                )
+        defuzz = [self.defuzzifier(b) for b in out_blocks]
+        first = defuzz[0]
+        for b, d in zip(out_blocks, defuzz, strict=True):
+            if d[:3] != first[:3]:
+                self.fail(
+                    d[3],
+                    f"output {b.name!r} has defuzzifier {b.keys['defuzzifier'][0]!r}, "
+                    f"output {out_blocks[0].name!r} has "
+                    f"{out_blocks[0].keys['defuzzifier'][0]!r} (line {first[3]}): one "
+                    "defuzzifier and resolution for all outputs is supported",
+                )
+        kind, defuzzifier, resolution, _ = first
+        aggregation = "max"
+        if kind == "mamdani":
+            found = []
+            for b in out_blocks:
+                a = self.norm(
+                    b, ("aggregation", "accumulation"), _AGGREGATIONS, "aggregation"
+                )
+                if a is None:
+                    self.fail(b.line, f"Mamdani output {b.name!r} needs an aggregation")
+                found.append(a)
+            for b, a in zip(out_blocks, found, strict=True):
+                if a[0] != found[0][0]:
+                    self.fail(
+                        a[1],
+                        f"output {b.name!r} aggregates with a different operator from "
+                        f"{out_blocks[0].name!r} (line {found[0][1]}): one aggregation "
+                        "for all outputs is supported",
+                    )
+            aggregation = found[0][0]
+        n_in = len(in_blocks)
+        inputs = tuple(self.variable(b, "input", kind, n_in) for b in in_blocks)
+        outputs = [self.variable(b, "output", kind, n_in) for b in out_blocks]
+        blocks = in_blocks + out_blocks
+        repeat = first_repeat(v.name for v in (*inputs, *outputs))
+        if repeat:
+            k, j = repeat
+            self.fail(
+                blocks[k].line,
+                f"variable name {blocks[k].name!r} is used twice (first on line "
+                f"{blocks[j].line})",
+            )
+        defaults = []
+        grid = "midpoints"
+        restored = []
+        for b, v in zip(out_blocks, outputs, strict=True):
+            restored.append(self.restore_grid(b, v, kind, resolution))
+        if kind == "mamdani" and all(r is not None for r in restored):
+            grid = "endpoints"
+            outputs = [
+                replace(v, universe=r) for v, r in zip(outputs, restored, strict=True)
+            ]
+        for b, v in zip(out_blocks, outputs, strict=True):
+            defaults.append(self.default(b, v))
+        methods = self.operators(rule_blocks, kind)
+        rules = []
+        for rb in rule_blocks:
+            for line, text in rb.rules:
+                rules.append(self.rule(line, text, inputs, outputs))
+        if not rules:
+            self.fail_end("expected at least one 'rule:'")
+        inputs, outputs, rules = self.restore_names(
+            in_blocks, inputs, out_blocks, outputs, rules
+        )
+        if engines and "name" in engines[0].options:
+            name = engines[0].options["name"]
+        try:
+            return FuzzySystem(
+                inputs,
+                tuple(outputs),
+                tuple(rules),
+                kind=kind,
+                aggregation=aggregation,
+                defuzzifier=defuzzifier,
+                **(
+                    {"resolution": resolution, "grid": grid}
+                    if kind == "mamdani"
+                    else {}
+                ),
+                defaults=None if all(d is None for d in defaults) else tuple(defaults),
+                name=name,
+                **methods,
+            )
+        except ValueError as e:
+            self.fail(None, str(e))
+
+    def restore_names(self, in_blocks, inputs, out_blocks, outputs, rules):
+        """Variables, terms and rules under the names ``save_fll`` kept in comments
+        (fuzzylite reads identifiers only; see ``fll_identifier``)."""
+        maps = []
+        for blocks, variables in ((in_blocks, inputs), (out_blocks, outputs)):
+            restored = [
+                self.originals(b, v) for b, v in zip(blocks, variables, strict=True)
+            ]
+            maps.append({v.name: r for v, r in zip(variables, restored, strict=True)})
+        ins, outs = maps
+        rules = [
+            Rule(
+                tuple((ins[v][0].name, ins[v][1][t], n) for v, t, n in rule.antecedent),
+                tuple((outs[v][0].name, outs[v][1][t]) for v, t in rule.consequent),
+                rule.connective,
+                rule.weight,
+            )
+            for rule in rules
+        ]
+        return (
+            tuple(ins[v.name][0] for v in inputs),
+            tuple(outs[v.name][0] for v in outputs),
+            rules,
+        )
+
+    def operators(self, rule_blocks, kind) -> dict:
+        settings = []
+        for rb in rule_blocks:
+            if not self.boolean(rb, "enabled", True):
+                self.fail(
+                    rb.keys["enabled"][1], "a disabled RuleBlock is not supported"
+                )
+            implication_keys = ("implication",)
+            if "activation" in rb.keys:
+                value, line = rb.keys["activation"]
+                if value in _TNORMS and "implication" not in rb.keys:
+                    implication_keys = ("activation",)  # fuzzylite 5
+                elif (value.split() or [""])[0] != "General":
+                    self.fail(
+                        line,
+                        f"activation {value!r} is not supported (only General: "
+                        "every rule fires)",
+                    )
+            conj = self.norm(rb, ("conjunction",), _TNORMS, "conjunction")
+            disj = self.norm(rb, ("disjunction",), _SNORMS, "disjunction")
+            imp = self.norm(rb, implication_keys, _TNORMS, "implication")
+            if kind == "mamdani" and imp is None:
+                self.fail(rb.line, "a Mamdani RuleBlock needs an implication")
+            settings.append(
+                tuple(None if x is None else x[0] for x in (conj, disj, imp))
+            )
+        used = {}
+        for rb, s in zip(rule_blocks, settings, strict=True):
+            for key, value in zip(
+                ("and_method", "or_method", "implication"), s, strict=True
+            ):
+                if kind == "sugeno" and key == "implication":
+                    continue
+                if value is None:
+                    continue
+                if used.setdefault(key, (value, rb.line))[0] != value:
+                    self.fail(
+                        rb.line,
+                        f"RuleBlocks with different operators ({key}: {value!r} here, "
+                        f"{used[key][0]!r} on line {used[key][1]}) are not supported",
+                    )
+        return {key: value for key, (value, _) in used.items()}
+
+
+def loads(text: str, source: str = "<string>") -> tuple[FuzzySystem, Params]:
+    """A system and its parameters from the text of a .fll file (see ``load_fll``)."""
+    system = _Reader(text_of(text, source), source).system()
+    return system, system.init_params()
+
+
+def load_fll(path) -> tuple[FuzzySystem, Params]:
+    """Read a fuzzylite ``.fll`` file.
+
+    Returns:
+        ``(system, params)``, as ``fuzzyjax.presets.paper_controller`` returns them.
+        A Mamdani system gets ``grid="midpoints"`` and the defuzzifier's resolution
+        (fuzzylite's sampling), unless the file was written by ``save_fll`` from an
+        end-point grid.
+
+    Raises:
+        FormatError: naming the file, the line and what was expected; nothing is
+            returned from a file with any error.
+    """
+    text, source = read_source(path)
+    return loads(text, source)
