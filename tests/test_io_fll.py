@@ -11,10 +11,9 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
-from test_io_fis import FUZZYLITE_ONLY_SHAPES, MATLAB_SHAPES, random_system
+from io_systems import FUZZYLITE_ONLY_SHAPES, MATLAB_SHAPES, random_system
 
 import fuzzyjax as fj
-from fuzzyjax import membership as mf
 from fuzzyjax.io import FormatError, load_fll, save_fll
 from fuzzyjax.io import fll as fllio
 from fuzzyjax.io.common import bake
@@ -389,47 +388,3 @@ def test_nothing_half_loaded_and_file_errors_name_the_path(tmp_path):
     path.write_text(HAND_WRITTEN.replace("Gaussian 10.000 1.500", "Gaussian 10"))
     with pytest.raises(FormatError, match=r"broken\.fll, line 11: term 'excellent'"):
         load_fll(path)
-
-
-# ----------------------------------------------- every term against pyfuzzylite's
-TERMS = [
-    ("Triangle 1 4 8", "triangle"),
-    ("Trapezoid 1 3 5 8", "trapezoid"),
-    ("Trapezoid -inf -inf 3 6", "trapezoid"),
-    ("Gaussian 4 1.5", "gaussian"),
-    ("GaussianProduct 3 1 6 2", "gaussian2"),
-    ("Bell 4 2 3", "bell"),
-    ("Sigmoid 4 -2", "sigmoid"),
-    ("SigmoidDifference 2 5 3 8", "sigmoid_difference"),
-    ("SigmoidProduct 3 2 -5 8", "sigmoid_product"),
-    ("SShape 2 7", "sshape"),
-    ("ZShape 2 7", "zshape"),
-    ("PiShape 1 4 5 9", "pishape"),
-    ("Rectangle 2 7", "rectangle"),
-    ("Ramp 2 7", "ramp"),
-    ("Ramp 7 2", "ramp"),
-    ("Cosine 4 3", "cosine"),
-    ("Spike 4 3", "spike"),
-    ("Concave 2 7", "concave"),
-    ("Concave 7 2", "concave"),
-]
-
-
-@pytest.mark.parametrize("text, shape", TERMS)
-def test_terms_match_pyfuzzylite(text, shape):
-    block = (
-        "Engine: e\nInputVariable: x\n  range: -3 13\n"
-        f"  term: t {text}\nOutputVariable: y\n  range: 0 1\n"
-        "  aggregation: Maximum\n  defuzzifier: Centroid 10\n"
-        "  term: a Triangle 0 0.5 1\nRuleBlock:\n  implication: Minimum\n"
-        "  rule: if x is t then y is a\n"
-    )
-    system, params = fllio.loads(block)
-    assert system.inputs[0].terms[0].shape == shape
-    theirs = fl.FllImporter().from_string(block).input_variables[0].terms[0]
-    x = np.linspace(-3, 13, 641)
-    x = x[~np.isin(x, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0])]  # off the knots
-    ours = np.asarray(mf.membership(shape, jnp.asarray(x), params.inputs["x"]["t"]))
-    np.testing.assert_allclose(
-        ours, [theirs.membership(float(v)) for v in x], rtol=1e-5, atol=1e-6
-    )

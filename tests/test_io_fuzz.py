@@ -15,7 +15,7 @@ import warnings
 
 import numpy as np
 import pytest
-from test_io_fis import HAND_WRITTEN_MAMDANI, HAND_WRITTEN_SUGENO
+from io_systems import HAND_WRITTEN_MAMDANI, HAND_WRITTEN_SUGENO
 from test_io_names import ODD_NAMES
 
 import fuzzyjax as fj

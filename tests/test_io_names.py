@@ -9,7 +9,7 @@ import warnings
 import fuzzylite as fl
 import numpy as np
 import pytest
-from test_io_fis import HAND_WRITTEN_MAMDANI
+from io_systems import HAND_WRITTEN_MAMDANI
 
 import fuzzyjax as fj
 from fuzzyjax.io import FormatError, load_fis, load_fll, save_fll

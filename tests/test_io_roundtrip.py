@@ -11,7 +11,7 @@ from dataclasses import replace
 import fuzzylite as fl
 import numpy as np
 import pytest
-from test_io_fis import FUZZYLITE_ONLY_SHAPES, MATLAB_SHAPES, random_system
+from io_systems import FUZZYLITE_ONLY_SHAPES, MATLAB_SHAPES, random_system
 from test_io_fll import FLL_DEFUZZIFIERS
 
 import fuzzyjax as fj
