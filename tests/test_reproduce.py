@@ -44,6 +44,8 @@ def test_tables_hold_every_controller_and_path_without_nan(run):
         "flc_reduced",
         "fuzzy_smc",
         "type2_flc",
+        "flc_robust",
+        "type2_tuned",
     }
     assert set(results["noise_free"]) == keys
     assert set(results["noise"]) == keys
@@ -59,6 +61,13 @@ def test_tables_hold_every_controller_and_path_without_nan(run):
     for m in results["noise"].values():
         assert all(np.isfinite(v) for v in m["rms"]["mean"])
     assert "nan" not in text.lower().replace("nanos", "")
+    # the two runs beyond the paper: the robust FLC's nine peaks, the type-2 FLC's
+    # nine peaks and its footprint (in percent, inside the bounds)
+    assert len(results["tuned_robust"]["vector"]) == 9
+    type2 = results["tuned_type2"]["vector"]
+    assert len(type2) == 10 and 0 <= type2[9] <= 50
+    assert "robust cost (4 noise seeds)" in results["labels"]["flc_robust"]
+    assert f"footprint {type2[9] / 100:.3g}" in results["labels"]["type2_tuned"]
     json.loads((out / "results.json").read_text())
 
 

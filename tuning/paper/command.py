@@ -271,6 +271,35 @@ def parse(argv=None) -> argparse.Namespace:
     return args
 
 
+def settings(**options) -> argparse.Namespace:
+    """The options of a run given by name (``particles=16``, ``ga=True``, ...),
+    the others at their defaults, checked as on the command line.
+
+    Raises:
+        ValueError: for a name that is not an option.
+        UsageError: for options that do not go together.
+    """
+    args = build_parser().parse_args([])
+    for name, value in options.items():
+        if not hasattr(args, name):
+            raise ValueError(f"python -m tuning has no option {name!r}")
+        setattr(args, name, value)
+    _check(args)
+    return args
+
+
+def execute(args: argparse.Namespace, on_checkpoint=None) -> dict:
+    """Run the checked options ``args`` (``parse`` or ``settings``); returns the
+    content of ``best.json`` plus the summary's cost columns."""
+    if args.dtype == "float64":
+        import jax
+
+        jax.config.update("jax_enable_x64", True)
+    from .stages import Run
+
+    return Run(args, on_checkpoint)()
+
+
 def run(argv=None, on_checkpoint=None) -> dict:
     """Parse ``argv`` and run; raises ``UsageError`` or ``CheckpointError``.
 
@@ -282,14 +311,7 @@ def run(argv=None, on_checkpoint=None) -> dict:
     Returns:
         The content of ``best.json`` plus the summary's cost columns.
     """
-    args = parse(argv)
-    if args.dtype == "float64":
-        import jax
-
-        jax.config.update("jax_enable_x64", True)
-    from .stages import Run
-
-    return Run(args, on_checkpoint)()
+    return execute(parse(argv), on_checkpoint)
 
 
 def main(argv=None) -> int:

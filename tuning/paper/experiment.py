@@ -150,3 +150,67 @@ def run_all(entries, paths, key, seeds: int, pose0=dyn.INITIAL_POSE, progress=No
                 noise=n,
             )
     return results
+
+
+def entries(records: dict):
+    """Every controller of the experiment, in table order (``records``: the
+    best.json of each run of ``tune``)."""
+    import fuzzyjax as fj
+
+    from .. import rulebase
+    from .controllers import Type2Decoder
+
+    record = records["tuning"]
+    rows = baseline_entries()
+    system, default = fj.presets.paper_controller(optimised=False)
+    _, published = fj.presets.paper_controller(optimised=True)
+    tuned = fj.presets.vector_to_params(
+        jnp.asarray(record["vector"], jnp.float32), published
+    )
+    rows += [
+        fuzzy_entry("flc_default", "FLC without optimisation", system, default),
+        fuzzy_entry("flc_published", "FLC, published PSO optimum", system, published),
+        fuzzy_entry("flc_tuned", "FLC, tuned here", system, tuned),
+    ]
+    rows += [
+        Entry(
+            "fuzzy_smc",
+            "Fuzzy sliding-mode controller",
+            *dyn.controllers.make("sliding_mode"),
+        ),
+        Entry(
+            "type2_flc",
+            "Interval type-2 FLC (published peaks, footprint 0.1)",
+            # exhaustive type reduction: the same values as Karnik-Mendel, faster
+            # under vmap (no data-dependent loop)
+            *dyn.controllers.make(
+                "fuzzy_type2", footprint=0.1, type_reduction="exhaustive"
+            ),
+        ),
+    ]
+    if "tuning_robust" in records:
+        robust = fj.presets.vector_to_params(
+            jnp.asarray(records["tuning_robust"]["vector"], jnp.float32), published
+        )
+        seeds = records["tuning_robust"]["config"]["noise_seeds"]
+        label = f"FLC, tuned on the robust cost ({seeds} noise seeds)"
+        rows.append(fuzzy_entry("flc_robust", label, system, robust))
+    if "tuning_type2" in records:
+        controller, base = dyn.controllers.make(
+            "fuzzy_type2", footprint=0.1, type_reduction="exhaustive"
+        )
+        vector = jnp.asarray(records["tuning_type2"]["vector"], jnp.float32)
+        tuned_type2 = Type2Decoder(base)(vector)
+        label = (
+            "Interval type-2 FLC, peaks and footprint tuned "
+            f"(footprint {float(vector[9]) / 100:.3g})"
+        )
+        rows.append(Entry("type2_tuned", label, controller, tuned_type2))
+    ga = record.get("ga")
+    if ga:
+        reduced, reduced_params = rulebase.candidates(system).reduced_system(
+            jnp.asarray(ga["chromosome"]), tuned, name="tuned_reduced"
+        )
+        label = f"FLC, tuned + GA ({len(reduced.rules)} rules)"
+        rows.append(fuzzy_entry("flc_reduced", label, reduced, reduced_params))
+    return rows, system, {"default": default, "published": published, "tuned": tuned}

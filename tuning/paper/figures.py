@@ -142,7 +142,7 @@ def write_all(out, results, labels, paths, system, fuzzy_params, history_csv, ru
             time_axis,
             runs,
             labels_plot,
-            "FLC default, published and tuned: position and orientation errors on "
+            "Every FLC of the tables: position and orientation errors on "
             "the Lissajous path"
             + (" with noise (one seed)" if suffix else "")
             + f"; {run}",

@@ -3,12 +3,14 @@ the paper's (Section 4).
 
 1. Tuning with the tuning script's code and the paper's configuration (50 particles,
    100 iterations, four 30 s paths, refinement, the GA), or parameters the user names
-   with ``--tuned best.json``.
+   with ``--tuned best.json``; and two runs beyond the paper (``RUNS``): the FLC
+   tuned on the robust cost (4 noise seeds inside the cost) and the interval type-2
+   FLC with its footprint tuned beside its peaks (not with ``--tuned``).
 2. Every controller (MNS, CLIK, Jacobian transpose, Kanayama, the FLC with default,
-   published and tuned parameters, the GA-reduced FLC, a fuzzy sliding-mode
-   controller and an interval type-2 FLC) on the four paths in one
-   vmapped call each, without noise, and a Monte Carlo over ``--seeds`` noise keys
-   with noise, again one call each.
+   published and tuned parameters, the GA-reduced FLC, the robustly tuned FLC, a
+   fuzzy sliding-mode controller, an interval type-2 FLC with the published peaks
+   and one tuned) on the four paths in one vmapped call each, without noise, and a
+   Monte Carlo over ``--seeds`` noise keys with noise, again one call each.
 3. ``OUT/tables.md`` (Tables IV, V, VI and the e_d unit table, the paper's numbers
    beside ours, a paragraph each), ``results.json``, CSVs, and the figures.
 
@@ -34,11 +36,18 @@ from ..options import (
     prepare_folder,
 )
 
-QUICK_TUNING = [
-    "--particles", "16", "--iterations", "4", "--chunk", "2", "--refine-steps", "3",
-    "--ga-population", "6", "--ga-generations", "2", "--eval-noise-seeds", "2",
-    "--duration", "6",
-]  # fmt: skip
+QUICK_TUNING = dict(
+    particles=16, iterations=4, chunk=2, refine_steps=3, ga_population=6,
+    ga_generations=2, eval_noise_seeds=2, duration=6.0,
+)  # fmt: skip
+# The runs of the reproduction: the paper's (the FLC's peaks, then the GA), and two
+# beyond it: the FLC tuned on the robust cost (4 noise seeds inside the cost) and
+# the interval type-2 FLC with its footprint tuned beside its peaks.
+RUNS = {
+    "tuning": dict(ga=True),
+    "tuning_robust": dict(noise_seeds=4),
+    "tuning_type2": dict(controller="fuzzy_type2"),
+}
 
 
 MAX_SEEDS = 4096  # the Monte Carlo is one vmapped call per controller
@@ -87,66 +96,23 @@ def parse(argv=None) -> argparse.Namespace:
 
 
 def tune(args, out: Path) -> dict:
-    """Run the tuning script's pipeline (or take ``--tuned``); returns best.json."""
+    """The tuning runs of ``RUNS`` into ``out/<name>``; returns ``{name: best.json}``
+    (with ``--tuned``, that file alone as the paper's run)."""
     if args.tuned is not None:
-        return args.record
+        return {"tuning": args.record}
     from . import command
 
-    argv = ["--out", str(out / "tuning"), "--ga", "--seed", str(args.seed)]
-    if args.quick:
-        argv += QUICK_TUNING
-    if args.no_progress:
-        argv.append("--no-progress")
-    return command.run(argv)
-
-
-def entries(record: dict):
-    """Every controller of the experiment, in table order."""
-    import jax.numpy as jnp
-
-    import dynamics as dyn
-    import fuzzyjax as fj
-
-    from .. import rulebase
-    from . import experiment as ex
-
-    rows = ex.baseline_entries()
-    system, default = fj.presets.paper_controller(optimised=False)
-    _, published = fj.presets.paper_controller(optimised=True)
-    tuned = fj.presets.vector_to_params(
-        jnp.asarray(record["vector"], jnp.float32), published
-    )
-    rows += [
-        ex.fuzzy_entry("flc_default", "FLC without optimisation", system, default),
-        ex.fuzzy_entry(
-            "flc_published", "FLC, published PSO optimum", system, published
-        ),
-        ex.fuzzy_entry("flc_tuned", "FLC, tuned here", system, tuned),
-    ]
-    rows += [
-        ex.Entry(
-            "fuzzy_smc",
-            "Fuzzy sliding-mode controller",
-            *dyn.controllers.make("sliding_mode"),
-        ),
-        ex.Entry(
-            "type2_flc",
-            "Interval type-2 FLC (published peaks, footprint 0.1)",
-            # exhaustive type reduction: the same values as Karnik-Mendel, faster
-            # under vmap (no data-dependent loop)
-            *dyn.controllers.make(
-                "fuzzy_type2", footprint=0.1, type_reduction="exhaustive"
-            ),
-        ),
-    ]
-    ga = record.get("ga")
-    if ga:
-        reduced, reduced_params = rulebase.candidates(system).reduced_system(
-            jnp.asarray(ga["chromosome"]), tuned, name="tuned_reduced"
+    records = {}
+    for name, options in RUNS.items():
+        settings = command.settings(
+            **options,
+            **(QUICK_TUNING if args.quick else {}),
+            seed=args.seed,
+            out=str(out / name),
+            no_progress=args.no_progress,
         )
-        label = f"FLC, tuned + GA ({len(reduced.rules)} rules)"
-        rows.append(ex.fuzzy_entry("flc_reduced", label, reduced, reduced_params))
-    return rows, system, {"default": default, "published": published, "tuned": tuned}
+        records[name] = command.execute(settings)
+    return records
 
 
 def _progress(items, desc, disable):
@@ -165,7 +131,8 @@ def run(argv=None) -> dict:
     timings = {}
 
     start = time.perf_counter()
-    record = tune(args, out)
+    records = tune(args, out)
+    record = records["tuning"]
     timings["tuning"] = time.perf_counter() - start
 
     import jax
@@ -176,7 +143,7 @@ def run(argv=None) -> dict:
     from . import experiment as ex
     from . import figures, tables
 
-    rows, system, fuzzy_params = entries(record)
+    rows, system, fuzzy_params = ex.entries(records)
     labels = {e.key: e.label for e in rows}
     paths = dyn.paths.stack(dyn.paths.paper_paths())
 
@@ -258,6 +225,18 @@ def run(argv=None) -> dict:
         + f"; four-path cost {record.get('cost', float('nan')):.5f} m "
         f"(PSO alone {record.get('pso_cost', float('nan')):.5f} m).",
     ]
+    for name, what in (
+        ("tuning_robust", "FLC tuned on the robust cost"),
+        ("tuning_type2", "Interval type-2 FLC (peaks, then the footprint in %)"),
+    ):
+        if name in records:
+            r = records[name]
+            text += [
+                "",
+                f"{what}: "
+                + ", ".join(f"{v:.4g}" for v in r["vector"])
+                + f"; training cost {r['cost']:.5f} m.",
+            ]
     if record.get("ga"):
         ga = record["ga"]
         text += [
@@ -307,6 +286,13 @@ def run(argv=None) -> dict:
         "noise_seeds": seeds,
         "e_d_in_cm": {k: _jsonable(m._asdict()) for k, m in cm_rows.items()},
         "tuned": {k: record.get(k) for k in ("vector", "cost", "pso_cost", "ga")},
+        **{
+            name.replace("tuning", "tuned"): {
+                k: records[name].get(k) for k in ("vector", "cost", "pso_cost")
+            }
+            for name in ("tuning_robust", "tuning_type2")
+            if name in records
+        },
         "timings_s": timings,
     }
     (out / "results.json").write_text(json.dumps(results, indent=2), encoding="utf-8")
