@@ -33,6 +33,8 @@ import typing
 from collections.abc import Mapping, Sequence
 from typing import Any, Protocol, runtime_checkable
 
+import numpy as np
+
 
 @runtime_checkable
 class Plant(Protocol):
@@ -105,6 +107,32 @@ def _parse(text: str, annotation: str):
     raise ValueError(f"options of type {annotation} cannot be set by name")
 
 
+def _real(value) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float | np.number):
+        raise ValueError("not a number")
+    if not math.isfinite(value):
+        raise ValueError("not finite")
+    return float(value)
+
+
+def _coerce(value, annotation: str):
+    """An option value given already typed: checked against the annotation."""
+    if annotation == "float":
+        return _real(value)
+    if annotation == "int":
+        if isinstance(value, bool) or not isinstance(value, int | np.integer):
+            raise ValueError("not an integer")
+        return int(value)
+    if annotation == "str":
+        raise ValueError("not a string")
+    if annotation.startswith("tuple[float"):
+        values = value if isinstance(value, list | tuple | np.ndarray) else (value,)
+        if not len(values):
+            raise ValueError("needs at least one number")
+        return tuple(_real(v) for v in values)
+    raise ValueError(f"options of type {annotation} cannot be set by name")
+
+
 def _type_name(annotation) -> str:
     if isinstance(annotation, str):
         return annotation
@@ -158,13 +186,12 @@ def parse_options(
         if name in out:
             raise ValueError(f"option {name!r} of plant {plant!r} is given twice")
         annotation = _type_name(known[name].type)
-        if isinstance(value, str):
-            try:
-                value = _parse(value, annotation)
-            except ValueError as error:
-                raise ValueError(
-                    f"option {name!r} of plant {plant!r} takes a {annotation}, "
-                    f"got {value!r} ({error})"
-                ) from None
+        try:
+            value = (_parse if isinstance(value, str) else _coerce)(value, annotation)
+        except ValueError as error:
+            raise ValueError(
+                f"option {name!r} of plant {plant!r} takes a {annotation}, "
+                f"got {value!r} ({error})"
+            ) from None
         out[name] = value
     return out

@@ -185,3 +185,23 @@ class _Unhashable:
 def test_an_unhashable_controller_is_refused_clearly():
     with pytest.raises(ValueError, match="controller 'unhashable' must be hashable"):
         dyn.rollout(_Unhashable(), None, PATH)
+
+
+def test_typed_option_values_are_checked_and_a_path_is_a_reference():
+    tank = dyn.plants.make("tank", {"levels": 1.5, "dt": 0.2, "area": 30})
+    assert (tank.levels, tank.dt, tank.area) == ((1.5,), 0.2, 30.0)
+    for bad in ({"dt": True}, {"dt": [0.1]}, {"levels": ["a"]}, {"levels": []}):
+        with pytest.raises(ValueError, match="option '(dt|levels)' of plant 'tank'"):
+            dyn.plants.make("tank", bad)
+    with pytest.raises(ValueError, match="option 'path' of plant 'robot'"):
+        dyn.plants.make("robot", {"path": 3})
+    plant = dyn.plants.make("robot", ["duration=2"])
+    run = dyn.closed_loop(plant, CLIK, CLIK_PARAMS, reference=PATH)
+    np.testing.assert_array_equal(run.state, dyn.rollout(CLIK, CLIK_PARAMS, PATH).pose)
+    with pytest.raises(ValueError, match="path position must have shape"):
+        dyn.closed_loop(
+            plant,
+            CLIK,
+            CLIK_PARAMS,
+            reference=_with(PATH, position=PATH.samples.position[:, :1]),
+        )
