@@ -1,7 +1,7 @@
 """Refinement variants on the paper's objective: final exact cost and wall time
 against the paper's PSO alone (50 particles x 100 iterations, four paths, 30 s).
 
-    PYTHONPATH=. python benchmarks/refine.py [--robust] [--out results.json]
+    PYTHONPATH=. python benchmarks/refine.py [--robust] [--skip adam,...] [--out F]
 
 Every variant's result is scored with the exact cost (plain, or the robust cost
 over 4 fixed noise seeds with ``--robust``). Compilation and run times are
@@ -11,11 +11,13 @@ in one process; a variant's times include the PSO's. Variants:
 - ``pso``: PSO alone (seed 0), the reference;
 - ``pso + adam``: the tuning script's refinement (100 Adam steps on the exact
   gradient, truncate 100, clip 1e-2) from the PSO best;
+- ``pso + line search``: the exact cost at 24 steps along the gradient (bounded
+  adjoint, no truncation), the best kept;
 - ``pso + smoothed``: ``tuning.smoothing.smoothed_refine`` (antithetic estimator,
   40 steps x 8 pairs, spread 2 % -> 0.2 % of the box) from the PSO best;
 - ``pso + smoothed (pathwise)``: the same schedule, 10 steps x 4 exact gradients;
-- ``pso, min gap 1 %``: PSO over the spaced decode (``tuning.paper.gaps``), then scored
-  by the exact cost of the decoded peaks;
+- ``pso, min gap 1 %``: PSO over the spaced decode (``tuning.paper.gaps``), then
+  scored by the exact cost of the decoded peaks;
 - ``memetic pso``: PSO with 8 smoothed steps x 8 pairs on the best every 25
   iterations (``tuning.memetic``), then 10 more on its best.
 """
@@ -83,6 +85,23 @@ def _adam(cost, x_pso, c_pso, r_pso, row):
     row("pso + adam (100 steps)", result.params, c_pso + c, r_pso + r)
 
 
+def _line_search(cost):
+    """The best of 24 exact costs along the gradient (steps 1e-3 to 10 decision
+    units), and the gradient's norm."""
+
+    def search(x):
+        grad = jax.grad(cost)(x)
+        norm = jnp.linalg.norm(grad)
+        direction = grad / jnp.where(norm > 0, norm, 1.0)
+        steps = jnp.logspace(-3, 1, 24, dtype=x.dtype)
+        points = jax.vmap(objectives.project_vector)(x - steps[:, None] * direction)
+        points = jnp.concatenate([x[None], points])
+        costs = cost.batch_cost(points)
+        return points[jnp.argmin(costs)], norm
+
+    return jax.jit(search)
+
+
 def _memetic(cost, swarm, key, k_refine, iterations, every, seeds, row):
     lower, upper = paper.paper_bounds()
     local = _smoothed(cost, lower, upper, 8, 8)
@@ -94,8 +113,12 @@ def _memetic(cost, swarm, key, k_refine, iterations, every, seeds, row):
         best = final(out.state.global_best_position, k_refine)
         jax.block_until_ready(best)
         times.append(time.perf_counter() - start)
-    run_s = times[-1] if len(times) > 1 else float("nan")
-    row("memetic pso (3 x 8 + 10 steps)", best.params, times[0] - run_s, run_s)
+    if len(times) > 1:
+        row(
+            "memetic pso (3 x 8 + 10 steps)", best.params, times[0] - times[1], times[1]
+        )
+    else:  # one run: its time includes the compilation (compile_s: NaN)
+        row("memetic pso (3 x 8 + 10 steps)", best.params, float("nan"), times[0])
 
 
 def main(argv=None):
@@ -108,7 +131,8 @@ def main(argv=None):
     parser.add_argument(
         "--skip",
         default="",
-        help="comma-separated variants to leave out: adam, pathwise, gap, memetic",
+        help="comma-separated variants to leave out: adam, line, smoothed, "
+        "pathwise, gap, memetic",
     )
     args = parser.parse_args(argv)
     skip = set(filter(None, args.skip.split(",")))
@@ -140,10 +164,16 @@ def main(argv=None):
     if "adam" not in skip:
         _adam(cost, x_pso, c_pso, r_pso, row)
 
+    if "line" not in skip:
+        (x, norm), c, r = _timed(_line_search(cost), x_pso)
+        print(f"gradient norm at the PSO best (no truncation): {float(norm):.3g}")
+        row("pso + line search on the gradient (24 steps)", x, c_pso + c, r_pso + r)
+
     k_refine = jax.random.fold_in(key, 1)
-    smoothed = _smoothed(cost, lower, upper, 40, 8)
-    result, c, r = _timed(smoothed, x_pso, k_refine)
-    row("pso + smoothed (40 x 8 pairs)", result.params, c_pso + c, r_pso + r)
+    if "smoothed" not in skip:
+        smoothed = _smoothed(cost, lower, upper, 40, 8)
+        result, c, r = _timed(smoothed, x_pso, k_refine)
+        row("pso + smoothed (40 x 8 pairs)", result.params, c_pso + c, r_pso + r)
 
     if "pathwise" not in skip:
         pathwise = _smoothed(cost, lower, upper, 10, 4, "pathwise")
