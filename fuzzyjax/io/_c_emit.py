@@ -226,9 +226,18 @@ class Writer:
         G = len(z)
         lines, plan = self._activations(o)
         row = {k: n for n, k in enumerate(sets)}
+        support = {}
+        for k, mu in sets.items():
+            inside = np.flatnonzero(mu != 0)
+            support[k] = (int(inside[0]), int(inside[-1])) if len(inside) else (0, -1)
         lines += [
             f"        static const int set[{len(plan)}] = "
             f"{{{', '.join(str(row[k]) for k, _ in plan)}}};",
+            "        /* each set's support: outside it every item adds exactly 0 */",
+            f"        static const int first[{len(plan)}] = "
+            f"{{{', '.join(str(support[k][0]) for k, _ in plan)}}};",
+            f"        static const int last[{len(plan)}] = "
+            f"{{{', '.join(str(support[k][1]) for k, _ in plan)}}};",
             f"        {T} agg[{G}];",
             "        int g, k;",
             f"        for (g = 0; g < {G}; ++g) {{",
@@ -240,7 +249,7 @@ class Writer:
             f"            if (a == {self.lit(0)}) {{",
             "                continue; /* adds exactly nothing */",
             "            }",
-            f"            for (g = 0; g < {G}; ++g) {{",
+            "            for (g = first[k]; g <= last[k]; ++g) {",
         ]
         implied = "a < mu[g] ? a : mu[g]" if s.implication == "min" else "a * mu[g]"
         lines.append(f"                const {T} v = {implied};")
