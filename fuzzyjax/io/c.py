@@ -39,7 +39,8 @@ from ..rules import Rule
 from ..system import FuzzySystem, Params
 from ..variable import Term, Variable
 from . import _c_names
-from ._c_emit import Writer, sample_output_sets
+from ._c_emit import Writer
+from ._c_outputs import sample_output_sets
 from ._c_terms import CType
 
 # What this exporter knows; anything else is refused.
