@@ -119,3 +119,19 @@ def test_grid_is_built_in_float64_and_rounded_once():
         np.testing.assert_array_equal(z64, matlab)
     mid = np.asarray(dz.grid((0.0, 1.0), 4, "midpoints"))
     np.testing.assert_array_equal(mid, np.float32([0.125, 0.375, 0.625, 0.875]))
+
+
+def test_outputs_of_opposite_signs_cannot_share_fuzzylites_meaning():
+    two = (
+        PLATEAU.format(method="som")
+        .replace("NumOutputs=1", "NumOutputs=2")
+        .replace("Range=[-1 1]", "Range=[0 1]")
+        .replace(
+            "[Rules]\n1, 1 (1) : 1",
+            "[Output2]\nName='z'\nRange=[-1 0]\nNumMFs=1\n"
+            "MF1='low':'trapmf',[-1 -0.8 -0.2 0]\n\n[Rules]\n1, 1 1 (1) : 1",
+        )
+    )
+    system, params = fisio.loads(two)
+    with pytest.raises(ValueError, match="opposite signs"):
+        fllio.dumps(system, params)

@@ -17,7 +17,7 @@ from test_io_fll import FLL_DEFUZZIFIERS
 import fuzzyjax as fj
 from fuzzyjax.io import fis as fisio
 from fuzzyjax.io import fll as fllio
-from fuzzyjax.io.common import bake
+from fuzzyjax.io.common import bake, maximum_as
 from fuzzyjax.variable import unique_names
 
 CASES = int(os.environ.get("FUZZYJAX_ROUNDTRIP_CASES", "24"))
@@ -180,9 +180,14 @@ def test_names_a_fis_cannot_hold_are_refused_on_save(seed, tmp_path):
     try:
         fllio.save_fll(system, params, tmp_path / "x.fll")
     except ValueError as e:
-        assert "holds both signs" in str(e)
+        assert "both signs" in str(e) or "opposite signs" in str(e)
         return
-    assert fllio.load_fll(tmp_path / "x.fll")[0].rules == system.rules
+    # (.fll holds fuzzylite's leftmost / rightmost maximum: MATLAB's som / lom on
+    # a range of one sign)
+    method = maximum_as(system.defuzzifier, system.outputs[0].universe, "position")
+    same(
+        fllio.load_fll(tmp_path / "x.fll"), replace(system, defuzzifier=method), params
+    )
 
 
 def test_lone_surrogates_are_refused_on_save(tmp_path):

@@ -109,6 +109,7 @@ def dumps(system: FuzzySystem, params: Params) -> str:
         ]
         lines += [_term_line(v, t, "input", terms[t.name]) for t in v.terms]
     mamdani = s.kind == "mamdani"
+    methods = {maximum_as(s.defuzzifier, v.universe, "position") for v in s.outputs}
     for v, default in zip(s.outputs, s.default_values(), strict=True):
         ident, terms = outs[v.name]
         lines.append(f"OutputVariable: {ident}{_kept(v.name, ident)}")
@@ -129,6 +130,13 @@ def dumps(system: FuzzySystem, params: Params) -> str:
                     f"defuzzifier {s.defuzzifier!r} (MATLAB's, by absolute value) "
                     f"differs from fuzzylite's on output {v.name!r}, whose range "
                     f"{v.universe} holds both signs"
+                )
+            if len(methods) != 1:
+                _refuse(
+                    f"defuzzifier {s.defuzzifier!r} (MATLAB's, by absolute value) "
+                    "would be fuzzylite's leftmost maximum on one output and its "
+                    "rightmost on another (ranges of opposite signs); one defuzzifier "
+                    "for all outputs is read back"
                 )
             defuzzifier = f"{_inverse(_INTEGRAL, method, 'defuzzifier')} "
             defuzzifier += str(s.resolution)
