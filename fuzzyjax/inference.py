@@ -25,8 +25,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from . import closed_form, firing
 from . import defuzzify as dz
-from . import firing
 from . import operators as op
 from .system import FuzzySystem, Params
 
@@ -136,17 +136,26 @@ def _sugeno_output(system: FuzzySystem, params: Params, x, activation, o: int):
     return dz.SUGENO[system.defuzzifier](activation, values, default)
 
 
-def _evaluate_rows(system: FuzzySystem, params: Params, x):
+def _grid_output(system: FuzzySystem, params: Params, activation, o: int, dtype):
+    """Output ``o`` defuzzified from its aggregated set sampled on the grid."""
+    z = _output_grid(system, o, dtype)
+    agg = _aggregated_set(system, params, activation, o, z)
+    default = system.default_values()[o]
+    return dz.MAMDANI[system.defuzzifier](agg, z, default)
+
+
+def _evaluate_rows(system: FuzzySystem, params: Params, x, closed: bool = True):
     acts = firing.activations(system, params.inputs, params.rule_weights, x)
     outputs = []
     for o in range(len(system.outputs)):
         if system.kind == "sugeno":
             outputs.append(_sugeno_output(system, params, x, acts[o], o))
             continue
-        z = _output_grid(system, o, x.dtype)
-        agg = _aggregated_set(system, params, acts[o], o, z)
-        default = system.default_values()[o]
-        outputs.append(dz.MAMDANI[system.defuzzifier](agg, z, default))
+        if closed and closed_form.reach(system, o):  # the grid's number, fewer flops
+            default = system.default_values()[o]
+            outputs.append(closed_form.centroid(system, params, acts[o], o, default))
+        else:
+            outputs.append(_grid_output(system, params, acts[o], o, x.dtype))
     return jnp.stack(outputs, axis=-1)
 
 
@@ -179,7 +188,17 @@ def evaluate(system: FuzzySystem, params: Params, x):
     x = _check_input(system, x)
     batch = x.shape[:-1]
     rows = x.reshape(-1, x.shape[-1])
-    y = _chunked(partial(_evaluate_rows, system, params), rows)
+
+    def run(closed: bool):
+        return _chunked(partial(_evaluate_rows, system, params, closed=closed), rows)
+
+    # The closed form where the static structure allows it; with max aggregation the
+    # traced parameters must also keep their order, else the grid (same numbers).
+    guard = closed_form.guard(system, params)
+    if guard is None:
+        y = run(True)
+    else:
+        y = jax.lax.cond(guard, lambda: run(True), lambda: run(False))
     return y.reshape(*batch, len(system.outputs))
 
 

@@ -1,0 +1,179 @@
+"""Sums of piecewise-linear sets over the uniform output grid, in closed form.
+
+A clipped (or scaled) triangle or trapezoid, and the overlap of two neighbouring ones,
+is ``max(0, min(H, r(z), f(z)))`` with a rising line ``r`` and a falling line ``f``: a
+*tent* with a rise, a flat top and a fall. Over the grid points ``z_k`` of each linear
+piece, ``sum(mu)`` and ``sum((z - ref) mu)`` are arithmetic series, fixed by the number
+of points in the piece and their mean. The points are counted exactly as the grid
+compares them: an estimate from ``floor`` / ``ceil`` of ``(knot - z_0) / step`` is
+corrected by comparing the grid points on either side, computed as ``defuzzify.grid``
+computes them, so a vertical edge on a grid point is counted as the grid counts it.
+
+The same pieces give the integrals of the set over its universe (the continuous
+centroid's moments): the point counts become lengths.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import jax.numpy as jnp
+
+
+class Grid(NamedTuple):
+    """An output variable's sample points ``z_k = z0 + k * step``, ``k < size``."""
+
+    universe: tuple[float, float]
+    size: int
+    rule: str  # "endpoints" or "midpoints", as ``defuzzify.grid``
+    dtype: object
+
+    @property
+    def z0(self):
+        return self.point(jnp.asarray(0))
+
+    @property
+    def step(self) -> float:
+        lo, hi = self.universe
+        return (hi - lo) / (self.size if self.rule == "midpoints" else self.size - 1)
+
+    @property
+    def ref(self) -> float:
+        """The reference point of the first moments (the universe's midpoint)."""
+        return 0.5 * (self.universe[0] + self.universe[1])
+
+    def point(self, k):
+        """Grid point ``k`` (an integer array), as ``defuzzify.grid`` computes it."""
+        lo, hi = self.universe
+        if self.rule == "midpoints":
+            z = lo + (hi - lo) * (k + 0.5) / self.size
+        else:
+            z = lo + (hi - lo) * k / (self.size - 1)
+        return z.astype(self.dtype)
+
+    def outside(self):
+        """A point below every grid point and one above (for open shoulders)."""
+        lo, hi = self.universe
+        margin = max(self.step, hi - lo)
+        return lo - margin, hi + margin
+
+
+def _count(grid: Grid, t, strict: bool):
+    """Number of grid points ``< t`` (``strict``) or ``<= t``, exactly."""
+    q = jnp.clip((t - grid.z0) / grid.step, -1.0, grid.size + 1.0)
+    k = (jnp.ceil(q) if strict else jnp.floor(q) + 1.0).astype(jnp.int32)
+    k = jnp.clip(k, 0, grid.size)
+    below = grid.point(jnp.maximum(k - 1, 0))
+    at = grid.point(jnp.minimum(k, grid.size - 1))
+    if strict:
+        down, up = (k > 0) & (below >= t), (k < grid.size) & (at < t)
+    else:
+        down, up = (k > 0) & (below > t), (k < grid.size) & (at <= t)
+    return k - down.astype(jnp.int32) + up.astype(jnp.int32)
+
+
+def _piece(grid: Grid, k0, k1, value, slope):
+    """``(sum mu, sum (z - ref) mu)`` over grid points ``k0 <= k < k1`` of a line.
+
+    ``value(z)`` is the line at a point; ``slope`` its slope.
+    """
+    n = jnp.maximum(k1 - k0, 0).astype(grid.dtype)
+    mean = grid.z0 + grid.step * (0.5 * (k0 + k1 - 1).astype(grid.dtype))
+    v = value(mean)
+    spread = grid.step**2 * (n * n - 1.0) / 12.0  # variance of the points
+    return n * v, n * ((mean - grid.ref) * v + slope * spread)
+
+
+def _interval(grid: Grid, p, q, value, slope):
+    """``(integral mu, integral (z - ref) mu)`` of a line over ``[p, q]`` clipped to
+    the universe."""
+    lo, hi = grid.universe
+    p, q = jnp.clip(p, lo, hi), jnp.clip(q, lo, hi)
+    length = jnp.maximum(q - p, 0.0)
+    mid = 0.5 * (p + q)
+    v = value(mid)
+    return length * v, length * ((mid - grid.ref) * v + slope * length**2 / 12.0)
+
+
+def _safe_div(num, den):
+    ok = den > 0
+    return jnp.where(ok, num / jnp.where(ok, den, 1.0), 0.0)
+
+
+class Tent(NamedTuple):
+    """``max(0, min(cap, rise, fall))`` with ``rise(z) = gain_r (z - foot_r) / width_r``
+    and ``fall(z) = gain_f (foot_f - z) / width_f``; a zero width is a vertical edge
+    (the line is at least ``cap`` from its foot on, the foot included)."""
+
+    foot_r: object
+    width_r: object
+    gain_r: object
+    foot_f: object
+    width_f: object
+    gain_f: object
+    cap: object
+
+
+def knots(tent: Tent):
+    """``(a, b, c, d, height)``: rise on ``(a, b)``, top on ``[b, c]``, fall on
+    ``(c, d)``, all ordered, and the slopes of the rise and the fall."""
+    a, d = tent.foot_r, tent.foot_f
+    den = tent.gain_f * tent.width_r + tent.gain_r * tent.width_f
+    num = (d - a) * tent.gain_r * tent.gain_f
+    crossing = jnp.where(
+        den > 0,
+        jnp.minimum(tent.cap, _safe_div(num, den)),
+        jnp.where(d >= a, tent.cap, 0.0),
+    )
+    height = jnp.maximum(jnp.minimum(crossing, tent.cap), 0.0)
+    b = a + tent.width_r * jnp.minimum(_safe_div(height, tent.gain_r), 1.0)
+    c = d - tent.width_f * jnp.minimum(_safe_div(height, tent.gain_f), 1.0)
+    c = jnp.maximum(c, b)
+    slope_r = _safe_div(tent.gain_r, tent.width_r)
+    slope_f = _safe_div(tent.gain_f, tent.width_f)
+    return a, b, c, d, height, slope_r, slope_f
+
+
+def _lines(a, b, c, d, height, slope_r, slope_f):
+    def rise(z):
+        return slope_r * (jnp.clip(z, a, b) - a)
+
+    def fall(z):
+        return slope_f * (d - jnp.clip(z, c, d))
+
+    def top(z):
+        return height
+
+    return rise, top, fall
+
+
+def grid_sums(grid: Grid, tent: Tent):
+    """``(sum mu(z_k), sum (z_k - ref) mu(z_k))`` of the tent over the grid."""
+    a, b, c, d, height, slope_r, slope_f = knots(tent)
+    rise, top, fall = _lines(a, b, c, d, height, slope_r, slope_f)
+    ka, kb = _count(grid, a, False), _count(grid, b, True)
+    kc, kd = _count(grid, c, False), _count(grid, d, True)
+    s0, s1 = 0.0, 0.0
+    for k0, k1, line, slope in (
+        (ka, kb, rise, slope_r),
+        (kb, kc, top, 0.0),
+        (kc, kd, fall, -slope_f),
+    ):
+        p0, p1 = _piece(grid, k0, k1, line, slope)
+        s0, s1 = s0 + p0, s1 + p1
+    return s0, s1
+
+
+def integral_sums(grid: Grid, tent: Tent):
+    """``(integral mu, integral (z - ref) mu)`` of the tent over the universe."""
+    a, b, c, d, height, slope_r, slope_f = knots(tent)
+    rise, top, fall = _lines(a, b, c, d, height, slope_r, slope_f)
+    s0, s1 = 0.0, 0.0
+    for p, q, line, slope in (
+        (a, b, rise, slope_r),
+        (b, c, top, 0.0),
+        (c, d, fall, -slope_f),
+    ):
+        p0, p1 = _interval(grid, p, q, line, slope)
+        s0, s1 = s0 + p0, s1 + p1
+    return s0, s1
