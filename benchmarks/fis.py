@@ -1,7 +1,9 @@
 """Evaluations per second of the paper's controller: fuzzyjax against the others.
 
 fuzzyjax (float32, 201-point sampled centroid) on batches of 10^3 to 10^6 inputs,
-compile time reported apart; in the same run a straightforward JAX implementation
+compile time reported apart, by the path ``fj.evaluate`` takes (the closed form, for
+this controller) and by the grid pass beside it, with their largest difference; in
+the same run a straightforward JAX implementation
 (``jax.vmap`` of the textbook formula: every rule's clipped set on the grid, max,
 centroid) and scikit-fuzzy, simpful and pyfuzzylite on a batch they can finish. Prints
 the ratios and writes everything as JSON. Also the loading time of large .fis files
@@ -30,6 +32,23 @@ import loading  # noqa: E402
 import peers  # noqa: E402
 
 import fuzzyjax as fj  # noqa: E402
+from fuzzyjax import closed_form, inference  # noqa: E402
+
+
+def path(system) -> str:
+    """Which path ``fj.evaluate`` takes for each output of ``system``."""
+    return ", ".join(
+        f"{v.name}: {'closed form' if closed_form.reach(system, o) else 'grid'}"
+        for o, v in enumerate(system.outputs)
+    )
+
+
+@jax.jit
+def grid_pass(system, params, x):
+    """``fj.evaluate`` with every output on the sampled grid (the reference path)."""
+    rows = x.reshape(-1, x.shape[-1])
+    fn = lambda r: inference._evaluate_rows(system, params, r, closed=False)  # noqa: E731
+    return inference._chunked(fn, rows).reshape(*x.shape[:-1], len(system.outputs))
 
 
 def inputs(n, seed=0, dtype=np.float32):
@@ -84,19 +103,35 @@ def textbook(system, params):
 
 def bench_fuzzyjax(system, params, batches, repeats):
     rows = []
+    spans = np.array([v.universe[1] - v.universe[0] for v in system.outputs])
     for n in batches:
         x = jnp.asarray(inputs(n))
-        start = time.perf_counter()
-        compiled = jax.jit(fj.evaluate).lower(system, params, x).compile()
-        compile_s = time.perf_counter() - start
-        jax.block_until_ready(compiled(system, params, x))
-        seconds = best_of(lambda c=compiled, x=x: c(system, params, x), repeats)
-        rows.append(
-            {"batch": n, "compile_s": compile_s, "run_s": seconds, "per_s": n / seconds}
+        row = {"batch": n}
+        for label, fn in (("evaluate", fj.evaluate), ("grid", grid_pass)):
+            start = time.perf_counter()
+            compiled = jax.jit(fn).lower(system, params, x).compile()
+            compile_s = time.perf_counter() - start
+            y = jax.block_until_ready(compiled(system, params, x))
+            seconds = best_of(lambda c=compiled, x=x: c(system, params, x), repeats)
+            row[label] = {
+                "compile_s": compile_s,
+                "run_s": seconds,
+                "per_s": n / seconds,
+            }
+            row[f"{label}_y"] = np.asarray(y)
+        error = np.abs(row.pop("evaluate_y") - row.pop("grid_y")).max(0) / spans
+        row.update(
+            per_s=row["evaluate"]["per_s"],
+            compile_s=row["evaluate"]["compile_s"],
+            speedup_vs_grid=row["evaluate"]["per_s"] / row["grid"]["per_s"],
+            max_difference_of_range=error.tolist(),
         )
+        rows.append(row)
         print(
-            f"fuzzyjax  batch {n:>9,}: {n / seconds:12.4g} eval/s "
-            f"(compile {compile_s:.2f} s)"
+            f"fuzzyjax  batch {n:>9,}: {row['per_s']:12.4g} eval/s "
+            f"(compile {row['compile_s']:.2f} s); grid pass "
+            f"{row['grid']['per_s']:10.4g} eval/s: {row['speedup_vs_grid']:.1f} x; "
+            f"max difference {error.max():.2g} of range"
         )
     return rows
 
@@ -147,8 +182,10 @@ def main(argv=None):
     system, params = fj.presets.paper_controller(dtype=jnp.float32)
     print(
         f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-        f"jax {jax.__version__} on {jax.devices()[0].platform}"
+        f"jax {jax.__version__} on {jax.devices()[0].platform}, "
+        f"load average {os.getloadavg()[0]:.1f}"
     )
+    print(f"paper controller: {path(system)}")
     ours = bench_fuzzyjax(system, params, batches, repeats)
     naive = bench_textbook(system, params, 10**5 if not args.quick else 10**4, repeats)
 
@@ -199,7 +236,9 @@ def main(argv=None):
             "cores": os.cpu_count(),
             "jax": jax.__version__,
             "device": str(jax.devices()[0]),
+            "load_average": os.getloadavg(),
         },
+        "path": path(system),
         "fuzzyjax": ours,
         "textbook_jax": naive,
         "peers": others,

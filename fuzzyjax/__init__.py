@@ -13,6 +13,7 @@ from . import membership as membership
 from . import operators as operators
 from . import presets as presets
 from . import type2 as type2
+from .closed_form.exact import continuous_centroid as continuous_centroid
 from .inference import OutputSets as OutputSets
 from .inference import aggregated_output as aggregated_output
 from .inference import evaluate as evaluate

@@ -1,0 +1,158 @@
+"""Interval type-2 inference: from crisp inputs to type-reduced intervals and crisp
+outputs, and the paper's controller as an interval type-2 system."""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+
+from .. import defuzzify as dz
+from ..inference import _check_input, _chunked
+from .firing import _firing_rows, _grid, _output_bounds
+from .reduction import _switch_points, _weights
+from .system import Type2OutputSets, Type2Params, Type2System, TypeReduced
+
+
+def _rows(system: Type2System, params: Type2Params, x):
+    """Type-reduced intervals of rows ``x`` ``(B, n_inputs)``: four ``(B, n_out)``."""
+    base = system.base
+    lower, upper = _firing_rows(system, params, x)
+    zs, los, his = [], [], []
+    for o in range(len(base.outputs)):
+        zs.append(_grid(base, o, x.dtype))
+        lo, hi = _output_bounds(system, params, lower, upper, o, zs[-1])
+        los.append(lo)
+        his.append(hi)
+    # One loop for every output and both ends.
+    s_left, s_right, it_left, it_right = _switch_points(
+        jnp.stack(los, 1),
+        jnp.stack(his, 1),
+        jnp.stack(zs),
+        system.type_reduction,
+        system.iteration_limit,
+    )
+    left, right = [], []
+    for o, (z, lo, hi) in enumerate(zip(zs, los, his, strict=True)):
+        default = jnp.asarray(base.default_values()[o], x.dtype)
+        left.append(dz.centroid(_weights(lo, hi, s_left[:, o]), z, default))
+        right.append(
+            dz.centroid(_weights(lo, hi, s_right[:, o], right=True), z, default)
+        )
+    return jnp.stack(left, -1), jnp.stack(right, -1), it_left, it_right
+
+
+def _prepare(system: Type2System, params: Type2Params, x):
+    if not isinstance(system, Type2System):
+        raise ValueError(
+            f"system must be a fuzzyjax Type2System, got {type(system).__name__}"
+        )
+    system.check_params(params)
+    x = _check_input(system.base, x)
+    return x, x.reshape(-1, x.shape[-1])
+
+
+@jax.jit
+def type_reduce(system: Type2System, params: Type2Params, x) -> TypeReduced:
+    """The type-reduced interval ``[y_l, y_r]`` of every output at inputs ``x``.
+
+    Args:
+        system: the static type-2 system.
+        params: its ``Type2Params``.
+        x: inputs, shape ``(..., n_inputs)``.
+
+    Returns:
+        ``TypeReduced``, fields of shape ``(..., n_outputs)``.
+    """
+    x, rows = _prepare(system, params, x)
+    out = _chunked(lambda r: jnp.stack(_rows(system, params, r), axis=-1), rows)
+    shape = (*x.shape[:-1], len(system.base.outputs))
+    return TypeReduced(
+        *(out[..., k].reshape(shape) for k in range(2)),
+        *(out[..., k].astype(jnp.int32).reshape(shape) for k in range(2, 4)),
+    )
+
+
+def evaluate_type2(system: Type2System, params: Type2Params, x):
+    """Crisp outputs of an interval type-2 system: the midpoint of each output's
+    type-reduced interval (``type_reduce``, whose compiled program it shares).
+
+    Args:
+        system: the static type-2 system.
+        params: its ``Type2Params``.
+        x: inputs, shape ``(..., n_inputs)``, in the order of the base's inputs.
+
+    Returns:
+        Outputs, shape ``(..., n_outputs)``. With every footprint 0 this is
+        ``fuzzyjax.evaluate(system.base, params.base, x)`` (bit for bit for
+        piecewise-linear terms such as the paper controller's).
+    """
+    interval = type_reduce(system, params, x)
+    return 0.5 * (interval.left + interval.right)
+
+
+@jax.jit
+def firing_intervals(system: Type2System, params: Type2Params, x):
+    """Each rule's lower and upper weighted firing strength.
+
+    Returns:
+        ``(lower, upper)``, each of shape ``(..., n_rules)``.
+    """
+    x, rows = _prepare(system, params, x)
+    lower, upper = _firing_rows(system, params, rows)
+    shape = (*x.shape[:-1], system.base.n_rules)
+    return lower.reshape(shape), upper.reshape(shape)
+
+
+@jax.jit
+def output_sets_type2(system: Type2System, params: Type2Params, x):
+    """The lower and upper aggregated output sets (for plots and checks).
+
+    Returns:
+        ``Type2OutputSets``.
+    """
+    x, rows = _prepare(system, params, x)
+    base = system.base
+    lower, upper = _firing_rows(system, params, rows)
+    grids, los, his = [], [], []
+    for o in range(len(base.outputs)):
+        z = _grid(base, o, rows.dtype)
+        lo, hi = _output_bounds(system, params, lower, upper, o, z)
+        grids.append(z)
+        los.append(lo)
+        his.append(hi)
+    shape = (*x.shape[:-1], len(base.outputs), base.resolution)
+    return Type2OutputSets(
+        jnp.stack(grids),
+        jnp.stack(los, axis=1).reshape(shape),
+        jnp.stack(his, axis=1).reshape(shape),
+    )
+
+
+def paper_controller_type2(
+    footprint=0.1,
+    optimised: bool = True,
+    type_reduction: str = "km",
+    blur: str = "support",
+    dtype=None,
+):
+    """The paper's controller (``fuzzyjax.presets.paper_controller``) as an interval
+    type-2 system: the same sets, rules and operators, each term blurred by the
+    footprint of its variable.
+
+    Args:
+        footprint: one number for every variable, or ``{variable: f}``; 0 gives the
+            type-1 controller exactly.
+        optimised: the published PSO optimum or the evenly spaced default peaks.
+        type_reduction: ``"km"``, ``"eiasc"`` or ``"exhaustive"``.
+        blur: ``"support"`` or ``"height"``.
+        dtype: parameter dtype.
+
+    Returns:
+        ``(system, params)``; the nine-number PSO vector still maps into
+        ``params.base`` with ``fuzzyjax.presets.vector_to_params``.
+    """
+    from ..presets import paper_controller
+
+    base, base_params = paper_controller(optimised=optimised, dtype=dtype)
+    system = Type2System(base, type_reduction=type_reduction, blur=blur)
+    return system, system.init_params(base_params, footprint, dtype)
