@@ -37,8 +37,9 @@ from fuzzyjax import closed_form, inference  # noqa: E402
 
 def path(system) -> str:
     """Which path ``fj.evaluate`` takes for each output of ``system``."""
+    closed = f"closed form from {inference.CLOSED_FORM_ROWS} rows"
     return ", ".join(
-        f"{v.name}: {'closed form' if closed_form.reach(system, o) else 'grid'}"
+        f"{v.name}: {closed if closed_form.reach(system, o) else 'grid'}"
         for o, v in enumerate(system.outputs)
     )
 

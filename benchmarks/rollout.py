@@ -7,10 +7,9 @@ and every result blocked on; then the same closed loop run with scikit-fuzzy's
 controller in a Python loop (a short run, scaled to 3000 steps), and the ratios.
 
 Also measured, to show where the time goes: the rollout machinery alone (CLIK in
-place of the fuzzy controller), ``fuzzyjax.evaluate`` alone on one step's batch, and
-the 64-controller run with the controller on the sampled grid instead of the closed
-form that ``fuzzyjax.evaluate`` takes for the paper's controller (the path of each
-output is printed).
+place of the fuzzy controller) and ``fuzzyjax.evaluate`` alone on one step's batch.
+The path each output takes is printed (a rollout evaluates one row per step, on the
+grid).
 
     python benchmarks/rollout.py            # the full run (a few minutes on 2 cores)
     python benchmarks/rollout.py --quick    # 1 and 64 controllers, short peer run
@@ -40,27 +39,20 @@ from peers import skfuzzy_controller  # noqa: E402
 import dynamics as dyn  # noqa: E402
 import fuzzyjax as fj  # noqa: E402
 from dynamics import controllers as ctl  # noqa: E402
-from fuzzyjax import closed_form, inference  # noqa: E402
+from fuzzyjax import closed_form  # noqa: E402
 
 SIZES = (1, 64, 1000, 4096)
 GOAL_STEPS_PER_SECOND = 3e6
 GOAL_COMPILE_SECONDS = 2.0
 
 
-class GridFuzzy(ctl.FuzzyController):
-    """The paper's fuzzy controller with every output on the sampled grid."""
-
-    def body_velocity(self, params, pose, reference):
-        x = ctl.fuzzy_inputs(params.distance_scale, pose, reference)
-        rows = x.reshape(-1, 2)
-        y = inference._evaluate_rows(self.system, params.fuzzy, rows, closed=False)
-        y = y.reshape(*x.shape[:-1], 2)
-        return y[..., 0] / ctl.CM, jnp.radians(y[..., 1])
-
-
 def path_of(system) -> str:
+    """The path of each output: one controller step is one row under vmap, which
+    ``fj.evaluate`` takes on the grid (the closed form starts at
+    ``inference.CLOSED_FORM_ROWS`` rows)."""
     return ", ".join(
-        f"{v.name}: {'closed form' if closed_form.reach(system, o) else 'grid'}"
+        f"{v.name}: grid pass (closed form in reach: "
+        f"{'yes' if closed_form.reach(system, o) else 'no'})"
         for o, v in enumerate(system.outputs)
     )
 
@@ -258,16 +250,6 @@ def main(argv=None):
             f"{row['controller_steps_per_s']:.3g} controller-steps/s"
         )
     best = max(population, key=lambda r: r["controller_steps_per_s"])
-    grid = bench_population(GridFuzzy(controller.system), params, stacked, 64, 1, key)
-    closed64 = next((r for r in population if r["controllers"] == 64), None)
-    ratio = (closed64 or grid)["controller_steps_per_s"] / grid[
-        "controller_steps_per_s"
-    ]
-    print(
-        f"   64 controllers on the grid instead: "
-        f"{grid['controller_steps_per_s']:.3g} controller-steps/s "
-        f"(closed form {ratio:.1f} x)"
-    )
     largest = max(sizes)
     clik = bench_clik(stacked, largest, key)
     print(
@@ -314,7 +296,6 @@ def main(argv=None):
         "single_rollout": single,
         "population": population,
         "path": path_of(controller.system),
-        "population_64_on_the_grid": grid,
         "load_average": os.getloadavg(),
         "rollout_machinery_clik": clik,
         "fuzzyjax_evaluate": evaluate,

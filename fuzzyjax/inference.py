@@ -32,6 +32,10 @@ from .system import FuzzySystem, Params
 
 # Rows per chunk for large batches: the (chunk, terms, grid) work stays in cache.
 CHUNK = 2048
+# Batches from this many rows take the closed-form centroid where it applies: it
+# costs far fewer flops per row, but its program takes longer to compile, and on a
+# few rows (one controller step under vmap) it is no faster than the grid pass.
+CLOSED_FORM_ROWS = 512
 
 
 def _check_input(system: FuzzySystem, x):
@@ -136,7 +140,7 @@ def _sugeno_output(system: FuzzySystem, params: Params, x, activation, o: int):
     return dz.SUGENO[system.defuzzifier](activation, values, default)
 
 
-def _grid_output(system: FuzzySystem, params: Params, activation, o: int, dtype):
+def _grid_output(system: FuzzySystem, params: Params, activation, *, o: int, dtype):
     """Output ``o`` defuzzified from its aggregated set sampled on the grid."""
     z = _output_grid(system, o, dtype)
     agg = _aggregated_set(system, params, activation, o, z)
@@ -153,9 +157,14 @@ def _evaluate_rows(system: FuzzySystem, params: Params, x, closed: bool = True):
             continue
         if closed and closed_form.reach(system, o):  # the grid's number, fewer flops
             default = system.default_values()[o]
-            outputs.append(closed_form.centroid(system, params, acts[o], o, default))
+            grid_path = partial(_grid_output, system, o=o, dtype=x.dtype)
+            outputs.append(
+                closed_form.centroid(
+                    system, params, acts[o], o, default, grid_path=grid_path
+                )
+            )
         else:
-            outputs.append(_grid_output(system, params, acts[o], o, x.dtype))
+            outputs.append(_grid_output(system, params, acts[o], o=o, dtype=x.dtype))
     return jnp.stack(outputs, axis=-1)
 
 
@@ -192,10 +201,13 @@ def evaluate(system: FuzzySystem, params: Params, x):
     def run(closed: bool):
         return _chunked(partial(_evaluate_rows, system, params, closed=closed), rows)
 
-    # The closed form where the static structure allows it; with max aggregation the
-    # traced parameters must also keep their order, else the grid (same numbers).
+    # The closed form where the static structure (and the batch size) allows it; with
+    # max aggregation the traced parameters must also keep their order, else the grid
+    # (the same numbers).
     guard = closed_form.guard(system, params)
-    if guard is None:
+    if rows.shape[0] < CLOSED_FORM_ROWS:
+        y = run(False)
+    elif guard is None:
         y = run(True)
     else:
         y = jax.lax.cond(guard, lambda: run(True), lambda: run(False))

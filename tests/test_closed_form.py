@@ -51,7 +51,7 @@ def from_activations(system, params, acts):
     for o, a in enumerate(acts):
         default = system.default_values()[o]
         closed.append(closed_form.centroid(system, params, a, o, default))
-        grid.append(inference._grid_output(system, params, a, o, a.dtype))
+        grid.append(inference._grid_output(system, params, a, o=o, dtype=a.dtype))
     return jnp.stack(closed, -1), jnp.stack(grid, -1), masses(system, params, acts)
 
 
@@ -83,6 +83,14 @@ def test_paper_controller_float32_and_float64(optimised):
     x = paper_inputs(4000, 1)
     closed, grid, mass = both(system, params, jnp.asarray(x, jnp.float32))
     assert_close(closed, grid, mass, system)
+    # fj.evaluate takes the closed form on a large batch, the grid on a small one
+    y = fj.evaluate(system, params, jnp.asarray(x, jnp.float32))
+    assert np.abs(np.asarray(y - grid)).max() > 0
+    np.testing.assert_allclose(y, closed, rtol=0, atol=1e-6 * spans(system).max())
+    small = jnp.asarray(x[:8], jnp.float32)
+    np.testing.assert_allclose(
+        fj.evaluate(system, params, small), grid[:8], rtol=1e-6, atol=1e-4
+    )
     with jax.enable_x64(True):
         system, params = presets.paper_controller(optimised, dtype=jnp.float64)
         closed, grid, mass = both(system, params, jnp.asarray(x, jnp.float64))
@@ -254,13 +262,13 @@ def test_nothing_fires_gives_the_default():
         system.inputs, system.outputs, system.rules, defaults=(1.5, None)
     )
     x = jnp.full((4, 2), 50.0, jnp.float32)  # off every input term
-    y = np.asarray(fj.evaluate(system, params, x))
-    np.testing.assert_array_equal(y, np.tile([1.5, 1.0], (4, 1)))
+    for y in both(system, params, x)[:2]:
+        np.testing.assert_array_equal(y, np.tile([1.5, 1.0], (4, 1)))
 
 
 def test_systems_outside_the_reach_are_bit_identical_to_the_grid():
     system, params = presets.paper_controller()
-    x = jnp.asarray(paper_inputs(500, 3), jnp.float32)
+    x = jnp.asarray(paper_inputs(2 * inference.CLOSED_FORM_ROWS, 3), jnp.float32)
     gaussian = fj.Variable(
         "V",
         (0.0, 20.0),
@@ -299,7 +307,7 @@ def test_systems_outside_the_reach_are_bit_identical_to_the_grid():
 
 def test_traced_parameters_out_of_order_take_the_grid():
     system, params = presets.paper_controller()
-    x = jnp.asarray(paper_inputs(500, 4), jnp.float32)
+    x = jnp.asarray(paper_inputs(2 * inference.CLOSED_FORM_ROWS, 4), jnp.float32)
     wide = dict(params.outputs["omega"])
     wide["ZAV"] = jnp.array([-170.0, 0.0, 170.0])  # overlaps beyond its neighbours
     crowded = params._replace(outputs={**params.outputs, "omega": wide})
@@ -316,6 +324,9 @@ def test_traced_parameters_out_of_order_take_the_grid():
 def test_gradients_match_the_grid_and_finite_differences():
     with jax.enable_x64(True):
         system, params = presets.paper_controller(dtype=jnp.float64)
+        # the speed sets moved off the grid points (a knot on one is a kink)
+        shifted = {k: p + 0.0123 for k, p in params.outputs["V"].items()}
+        params = params._replace(outputs={**params.outputs, "V": shifted})
         x = jnp.asarray(np.random.default_rng(4).uniform([2, -150], [70, 150], (64, 2)))
 
         def cost(p, closed):
@@ -348,7 +359,7 @@ def test_gradients_finite_at_kinks_and_where_nothing_fires():
     params = in_reach(system, 11)
     knots = [float(p) for p in jnp.concatenate(list(params.inputs["x0"].values()))]
     x = jnp.asarray([[k, k] for k in knots] + [[50.0, 50.0]], jnp.float32)
-    g = jax.grad(lambda p: fj.evaluate(system, p, x).sum())(params)
+    g = jax.grad(lambda p: inference._evaluate_rows(system, p, x, True).sum())(params)
     for leaf in jax.tree.leaves(g):
         assert np.isfinite(np.asarray(leaf)).all()
     acts = tuple(

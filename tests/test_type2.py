@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import fuzzyjax as fj
-from fuzzyjax import presets, type2
+from fuzzyjax import inference, presets, type2
 
 METHODS = ("km", "eiasc", "exhaustive")
 
@@ -114,6 +114,12 @@ def _inputs(rng, n):
     return jnp.asarray(x, jnp.float32)
 
 
+@jax.jit
+def grid_pass(system, params, x):
+    """``fj.evaluate`` on the sampled grid (no chunking, no closed form)."""
+    return inference._evaluate_rows(system, params, x, closed=False)
+
+
 @pytest.fixture(scope="module")
 def paper():
     system, params = fj.paper_controller_type2(0.0)
@@ -125,9 +131,13 @@ def test_zero_footprint_is_type1_exactly(paper):
     for optimised in (True, False):
         base, base_params = presets.paper_controller(optimised=optimised)
         assert base == system.base
-        y1 = fj.evaluate(base, base_params, x)
+        y1 = grid_pass(base, base_params, x)
         y2 = fj.evaluate_type2(system, params._replace(base=base_params), x)
         np.testing.assert_array_equal(np.asarray(y2), np.asarray(y1))
+        # fj.evaluate takes the closed form: the grid's number to rounding
+        np.testing.assert_allclose(
+            fj.evaluate(base, base_params, x), y1, rtol=0, atol=4e-4
+        )
 
 
 def test_bounds_nest_and_type1_lies_inside(paper):

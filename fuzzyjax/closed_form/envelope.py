@@ -190,7 +190,12 @@ def guard(system: FuzzySystem, params: Params):
     return ok
 
 
-def centroid(system, params, activation, o: int, default, sums=None):
+def _ratio(s0, s1, ref, default):
+    empty = s0 <= dz.EMPTY
+    return jnp.where(empty, default, ref + s1 / jnp.where(empty, 1.0, s0))
+
+
+def centroid(system, params, activation, o: int, default, sums=None, grid_path=None):
     """Output ``o``'s centroid from the closed-form sums (``reach`` and, with ``max``
     aggregation, ``guard`` must hold), shape ``(B,)``.
 
@@ -199,7 +204,28 @@ def centroid(system, params, activation, o: int, default, sums=None):
         default: the value where nothing fires.
         sums: ``series.grid_sums`` (the sampled centroid, default) or
             ``series.integral_sums`` (the continuous one).
+        grid_path: ``(params, activation) -> centroid`` on the grid, the same
+            function as the sampled closed form: where given, reverse-mode
+            derivatives are taken through it (the closed form's own derivative is
+            the same, but compiles far more slowly).
     """
-    s0, s1, ref = moments(system, params, activation, o, sums or series.grid_sums)
-    empty = s0 <= dz.EMPTY
-    return jnp.where(empty, default, ref + s1 / jnp.where(empty, 1.0, s0))
+    sums = sums or series.grid_sums
+
+    def closed(params, activation):
+        return _ratio(*moments(system, params, activation, o, sums), default)
+
+    if grid_path is None:
+        return closed(params, activation)
+
+    @jax.custom_vjp
+    def value(params, activation):
+        return closed(params, activation)
+
+    def forward(params, activation):
+        return closed(params, activation), (params, activation)
+
+    def backward(residuals, cotangent):
+        return jax.vjp(grid_path, *residuals)[1](cotangent)
+
+    value.defvjp(forward, backward)
+    return value(params, activation)

@@ -6,8 +6,8 @@ is ``max(0, min(H, r(z), f(z)))`` with a rising line ``r`` and a falling line ``
 piece, ``sum(mu)`` and ``sum((z - ref) mu)`` are arithmetic series, fixed by the number
 of points in the piece and their mean. The points are counted exactly as the grid
 compares them: an estimate from ``floor`` / ``ceil`` of ``(knot - z_0) / step`` is
-corrected by comparing the grid points on either side, computed as ``defuzzify.grid``
-computes them, so a vertical edge on a grid point is counted as the grid counts it.
+corrected by comparing the grid points on either side, as ``defuzzify.grid`` gives
+them, so a vertical edge on a grid point is counted as the grid counts it.
 
 The same pieces give the integrals of the set over its universe (the continuous
 centroid's moments): the point counts become lengths.
@@ -19,6 +19,8 @@ from typing import NamedTuple
 
 import jax.numpy as jnp
 
+from .. import defuzzify as dz
+
 
 class Grid(NamedTuple):
     """An output variable's sample points ``z_k = z0 + k * step``, ``k < size``."""
@@ -29,8 +31,9 @@ class Grid(NamedTuple):
     dtype: object
 
     @property
-    def z0(self):
-        return self.point(jnp.asarray(0))
+    def z0(self) -> float:
+        lo, hi = self.universe
+        return lo + 0.5 * self.step if self.rule == "midpoints" else lo
 
     @property
     def step(self) -> float:
@@ -42,14 +45,13 @@ class Grid(NamedTuple):
         """The reference point of the first moments (the universe's midpoint)."""
         return 0.5 * (self.universe[0] + self.universe[1])
 
+    def points(self):
+        """Every grid point, exactly as ``defuzzify.grid`` gives them."""
+        return dz.grid(self.universe, self.size, self.rule).astype(self.dtype)
+
     def point(self, k):
-        """Grid point ``k`` (an integer array), as ``defuzzify.grid`` computes it."""
-        lo, hi = self.universe
-        if self.rule == "midpoints":
-            z = lo + (hi - lo) * (k + 0.5) / self.size
-        else:
-            z = lo + (hi - lo) * k / (self.size - 1)
-        return z.astype(self.dtype)
+        """Grid point ``k`` (an integer array in ``[0, size)``)."""
+        return jnp.take(self.points(), k, mode="clip")
 
     def outside(self):
         """A point below every grid point and one above (for open shoulders)."""
@@ -58,11 +60,16 @@ class Grid(NamedTuple):
         return lo - margin, hi + margin
 
 
-def _count(grid: Grid, t, strict: bool):
-    """Number of grid points ``< t`` (``strict``) or ``<= t``, exactly."""
+def _count(grid: Grid, t, strict: bool, exact: bool = True):
+    """Number of grid points ``< t`` (``strict``) or ``<= t``; ``exact`` corrects the
+    estimate by comparing the grid points on either side (needed at vertical edges,
+    where the set jumps; elsewhere a point on the knot has the same value either
+    side, and the estimate is enough)."""
     q = jnp.clip((t - grid.z0) / grid.step, -1.0, grid.size + 1.0)
     k = (jnp.ceil(q) if strict else jnp.floor(q) + 1.0).astype(jnp.int32)
     k = jnp.clip(k, 0, grid.size)
+    if not exact:
+        return k
     below = grid.point(jnp.maximum(k - 1, 0))
     at = grid.point(jnp.minimum(k, grid.size - 1))
     if strict:
@@ -151,8 +158,16 @@ def grid_sums(grid: Grid, tent: Tent):
     """``(sum mu(z_k), sum (z_k - ref) mu(z_k))`` of the tent over the grid."""
     a, b, c, d, height, slope_r, slope_f = knots(tent)
     rise, top, fall = _lines(a, b, c, d, height, slope_r, slope_f)
-    ka, kb = _count(grid, a, False), _count(grid, b, True)
-    kc, kd = _count(grid, c, False), _count(grid, d, True)
+    # The feet are parameters (exact counts, computed once per batch); the top's
+    # ends move with the activations and are estimated, except at a vertical edge,
+    # where they are the feet.
+    ka, kd = _count(grid, a, False), _count(grid, d, True)
+    kb = jnp.where(
+        tent.width_r > 0, _count(grid, b, True, False), _count(grid, a, True)
+    )
+    kc = jnp.where(
+        tent.width_f > 0, _count(grid, c, False, False), _count(grid, d, False)
+    )
     s0, s1 = 0.0, 0.0
     for k0, k1, line, slope in (
         (ka, kb, rise, slope_r),

@@ -19,7 +19,8 @@ system's terms by one traced number per variable, ``f`` in [0, 1]:
   scaled by ``1 - f``.
 
 ``f = 0`` makes the lower and upper functions equal to the term's, and the system
-computes exactly what ``fuzzyjax.evaluate`` computes with the type-1 system.
+computes exactly what the type-1 system computes on its grid (``fuzzyjax.evaluate``,
+which takes the closed form for piecewise-linear sets, to rounding).
 
 Inference: every rule fires over an interval ``[lower, upper]`` (the t-norm or s-norm
 of its clauses' lower and upper degrees; a negated clause swaps them); implication

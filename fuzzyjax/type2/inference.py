@@ -83,8 +83,9 @@ def evaluate_type2(system: Type2System, params: Type2Params, x):
 
     Returns:
         Outputs, shape ``(..., n_outputs)``. With every footprint 0 this is
-        ``fuzzyjax.evaluate(system.base, params.base, x)`` (bit for bit for
-        piecewise-linear terms such as the paper controller's).
+        ``fuzzyjax.evaluate(system.base, params.base, x)`` (bit for bit with its
+        grid pass for piecewise-linear terms such as the paper controller's, to
+        rounding with the closed form it takes for them).
     """
     interval = type_reduce(system, params, x)
     return 0.5 * (interval.left + interval.right)
