@@ -4,6 +4,7 @@ nothing firing, one set fully active, resolutions 2 to 1001; the static choice; 
 gradients. ``FUZZYJAX_CLOSED_FORM_CASES`` sets how many random systems (default 6)."""
 
 import os
+from functools import partial
 
 import jax
 import jax.numpy as jnp
@@ -50,8 +51,11 @@ def from_activations(system, params, acts):
     closed, grid = [], []
     for o, a in enumerate(acts):
         default = system.default_values()[o]
-        closed.append(closed_form.centroid(system, params, a, o, default))
-        grid.append(inference._grid_output(system, params, a, o=o, dtype=a.dtype))
+        grid_path = partial(inference._grid_output, system, o=o, dtype=a.dtype)
+        closed.append(
+            closed_form.centroid(system, params, a, o, default, None, grid_path)
+        )
+        grid.append(grid_path(params, a))
     return jnp.stack(closed, -1), jnp.stack(grid, -1), masses(system, params, acts)
 
 
