@@ -325,6 +325,11 @@ class Run:
         x_tuned, tuned_cost, refine_history = self.refine_stage(
             objective, jnp.asarray(x_pso)
         )
+        if not tuned_cost <= pso_cost:
+            # Keep-best over the stages: the refinement evaluates one controller at
+            # a time, the swarm a vmapped population, and the two can round apart;
+            # the run never ends worse than the swarm's best as the swarm saw it.
+            x_tuned, tuned_cost = x_pso, pso_cost
         tuned_params = objective.params(jnp.asarray(x_tuned))
         ga_result = self.ga_stage(tuned_params) if a.ga else None
         self.save("done")
