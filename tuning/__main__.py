@@ -1,7 +1,17 @@
-"""``python -m tuning``: the paper's tuning run (``tuning.paper.command``)."""
+"""``python -m tuning``: the paper's tuning run (``tuning.paper.command``);
+``python -m tuning fit`` tunes any .fis / .fll system to data (``tuning.cli_fit``)."""
 
 import sys
 
-from .paper.command import main
 
-sys.exit(main())
+def _main(argv) -> int:
+    if argv and argv[0] == "fit":
+        from .cli_fit import main
+
+        return main(argv[1:])
+    from .paper.command import main
+
+    return main()
+
+
+sys.exit(_main(sys.argv[1:]))
