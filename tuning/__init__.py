@@ -41,6 +41,8 @@ from .data import data_cost as data_cost
 from .data import split as split
 from .ga import GAHyper as GAHyper
 from .ga import GAState as GAState
+from .loop_cost import LoopCost as LoopCost
+from .loop_cost import loop_cost as loop_cost
 from .pso import PSOHyper as PSOHyper
 from .pso import PSOState as PSOState
 from .refine import RefineResult as RefineResult

@@ -1,0 +1,130 @@
+"""python -m tuning control: a loop tuned end to end, kill and resume, bad input."""
+
+import json
+
+import jax
+import numpy as np
+import pytest
+
+import dynamics as dyn
+import fuzzyjax as fj
+from tuning import cli_common, cli_control
+from tuning.loop_cost import loop_cost
+
+ROBOT = [
+    "--plant",
+    "robot",
+    "--plant-option",
+    "duration=2",
+    "--plant-option",
+    "path=circular",
+]
+FAST = [
+    "--particles",
+    "4",
+    "--iterations",
+    "4",
+    "--chunk",
+    "2",
+    "--refine-steps",
+    "4",
+    "--vary",
+    "inputs",
+    "--no-progress",
+]
+
+
+@pytest.fixture(scope="module")
+def fis(tmp_path_factory):
+    path = tmp_path_factory.mktemp("control") / "flc.fis"
+    system, params = fj.presets.paper_controller(optimised=False)
+    fj.io.save_fis(system, params, path)
+    return path
+
+
+def test_loop_cost_is_the_closed_loop_rms_and_the_robust_mean():
+    plant = dyn.plants.make("robot", ["duration=2"])
+    system, params = fj.presets.paper_controller()
+    controller, base = plant.fuzzy_controller(system)
+    cost = loop_cost(plant, system)
+    expected = dyn.closed_loop_cost(plant, controller, base)
+    assert float(cost(params)) == pytest.approx(float(expected), rel=1e-6)
+    robust = loop_cost(plant, system, noise_seeds=2, seed=4)
+    keys = jax.random.split(jax.random.key(4), 2)
+    each = [
+        float(dyn.closed_loop_cost(plant, controller, base, noise=robust.noise, key=k))
+        for k in keys
+    ]
+    assert float(robust(params)) == pytest.approx(np.mean(each), rel=1e-5)
+    assert each[0] != each[1]
+
+
+def test_control_end_to_end_with_kill_and_resume(fis, tmp_path, monkeypatch):
+    argv = ["--fis", str(fis), *ROBOT, *FAST]
+    whole = cli_control.run([*argv, "--out", str(tmp_path / "whole")])
+    assert whole["cost"] < whole["initial_cost"]
+    for name in (
+        "best.json",
+        "history.csv",
+        "summary.md",
+        "convergence.png",
+        "loop.png",
+        "memberships_before.png",
+        "memberships_after.png",
+        "tuned.fis",
+        "tuned.fll",
+    ):
+        assert (tmp_path / "whole" / name).stat().st_size > 0, name
+    system, params = fj.io.load_fis(tmp_path / "whole" / "tuned.fis")
+    plant = dyn.plants.make("robot", ["duration=2", "path=circular"])
+    reloaded = float(loop_cost(plant, system)(params))
+    assert reloaded == pytest.approx(whole["cost"], rel=1e-3)
+
+    def kill(stage, done, total, best):
+        if stage == "pso" and done == 2:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli_common, "print_progress", kill)
+    killed = [a for a in argv if a != "--no-progress"]
+    with pytest.raises(KeyboardInterrupt):
+        cli_control.run([*killed, "--out", str(tmp_path / "killed")])
+    resumed = cli_control.run([*argv, "--out", str(tmp_path / "killed"), "--resume"])
+    assert resumed["vector"] == whole["vector"]
+    assert (
+        json.loads((tmp_path / "killed" / "best.json").read_text())["cost"]
+        == (whole["cost"])
+    )
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--plant", "boat"], "invalid choice: 'boat'"),
+        (["--plant", "robot", "--plant-option", "colour=red"], "unknown option"),
+        (["--plant", "robot", "--plant-option", "duration=abc"], "takes a float"),
+        (["--plant", "robot", "--plant-option", "duration"], "name=value"),
+        (["--plant", "robot", "--noise-seeds", "-1"], "--noise-seeds"),
+        (["--plant", "robot", "--fis", "{tipper}"], "on plant robot"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_status_2(fis, tmp_path, capsys, args, message):
+    tipper = tmp_path / "one_output.fis"
+    system = fj.FuzzySystem(
+        (fj.Variable("a", (0.0, 1.0), (fj.Term("L", "triangle", (0, 0, 1)),)),),
+        (fj.Variable("y", (0.0, 1.0), (fj.Term("L", "triangle", (0, 0, 1)),)),),
+        ["if a is L then y is L"],
+    )
+    fj.io.save_fis(system, system.init_params(), tipper)
+    args = [a.format(tipper=tipper) for a in args]
+    argv = ["--fis", str(fis), "--out", str(tmp_path / "o"), *FAST, *args]
+    status = cli_control.main(argv)
+    err = capsys.readouterr().err
+    assert status == 2, err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert message in err
+
+
+def test_plants_of_the_registry_are_the_choices():
+    parser = cli_control.build_parser()
+    action = next(a for a in parser._actions if a.dest == "plant")
+    assert tuple(action.choices) == tuple(dyn.plants.PLANTS)
