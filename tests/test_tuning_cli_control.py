@@ -1,6 +1,7 @@
 """python -m tuning control: a loop tuned end to end, kill and resume, bad input."""
 
 import json
+from pathlib import Path
 
 import jax
 import numpy as np
@@ -11,6 +12,7 @@ import fuzzyjax as fj
 from tuning import cli_common, cli_control
 from tuning.loop_cost import loop_cost
 
+ROOT = Path(__file__).resolve().parents[1]
 ROBOT = [
     "--plant",
     "robot",
@@ -46,6 +48,7 @@ def test_loop_cost_is_the_closed_loop_rms_and_the_robust_mean():
     plant = dyn.plants.make("robot", ["duration=2"])
     system, params = fj.presets.paper_controller()
     controller, base = plant.fuzzy_controller(system)
+    base = base._replace(fuzzy=params)
     cost = loop_cost(plant, system)
     expected = dyn.closed_loop_cost(plant, controller, base)
     assert float(cost(params)) == pytest.approx(float(expected), rel=1e-6)
@@ -122,6 +125,25 @@ def test_bad_input_is_one_line_and_exit_status_2(fis, tmp_path, capsys, args, me
     assert status == 2, err
     assert err.count("\n") == 1 and "Traceback" not in err
     assert message in err
+
+
+def test_tank_fis_improves_on_the_tank_plant(tmp_path):
+    record = cli_control.run(
+        [
+            "--fis",
+            str(ROOT / "examples" / "tank.fis"),
+            "--plant",
+            "tank",
+            "--plant-option",
+            "duration=40",
+            "--plant-option",
+            "levels=1.5,0.75",
+            "--out",
+            str(tmp_path),
+            *FAST,
+        ]
+    )
+    assert record["cost"] < 0.95 * record["initial_cost"]
 
 
 def test_plants_of_the_registry_are_the_choices():
