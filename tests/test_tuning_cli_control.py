@@ -1,6 +1,7 @@
 """python -m tuning control: a loop tuned end to end, kill and resume, bad input."""
 
 import json
+import os
 from pathlib import Path
 
 import jax
@@ -150,3 +151,54 @@ def test_plants_of_the_registry_are_the_choices():
     parser = cli_control.build_parser()
     action = next(a for a in parser._actions if a.dest == "plant")
     assert tuple(action.choices) == tuple(dyn.plants.PLANTS)
+
+
+def test_command_line_fuzzer(tmp_path, capsys):
+    """Random plant options and settings: exit 0 or 2, never an exception
+    (``FUZZ_CLI_CASES`` cases, default 6; raise it for a longer manual run)."""
+    rng = np.random.default_rng(int(os.environ.get("FUZZ_CLI_SEED", "0")))
+    cases = int(os.environ.get("FUZZ_CLI_CASES", "6"))
+    tank = str(ROOT / "examples" / "tank.fis")
+    options = [
+        "duration=5",
+        "duration=0",
+        "duration=-1",
+        "duration=1e400",
+        "dt=0.5",
+        "dt=0",
+        "levels=1,2",
+        "levels=",
+        "levels=nan",
+        "area=0",
+        "colour=1",
+        "duration",
+        "=3",
+        "valve_rate=inf",
+        "initial_level=-1",
+    ]
+    for case in range(cases):
+        argv = [
+            "--fis",
+            tank,
+            "--plant",
+            str(rng.choice(["tank", "pendulum", "x"])),
+            "--out",
+            str(tmp_path / f"run{case}"),
+            "--particles",
+            "2",
+            "--iterations",
+            "1",
+            "--refine-steps",
+            "1",
+            "--no-progress",
+            "--plant-option",
+            "duration=5",
+        ]
+        for option in rng.choice(options, size=rng.integers(0, 3), replace=False):
+            argv += ["--plant-option", str(option)]
+        if rng.uniform() < 0.3:
+            argv += ["--noise-seeds", str(rng.choice(["-1", "2", "x", "5000"]))]
+        status = cli_control.main(argv)
+        err = capsys.readouterr().err
+        assert status in (0, 2), (argv, err)
+        assert "Traceback" not in err

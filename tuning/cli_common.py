@@ -72,8 +72,12 @@ def add_tuning_options(parser: argparse.ArgumentParser) -> None:
     g.add_argument(
         "--distributed",
         action="store_true",
-        help="jax.distributed.initialize() first: one swarm over hosts",
+        help="jax.distributed.initialize() first: one swarm over hosts (the "
+        "cluster's settings, e.g. SLURM's, or the three options below)",
     )
+    g.add_argument("--coordinator", default=None, help="HOST:PORT of process 0")
+    g.add_argument("--num-processes", type=int, default=None)
+    g.add_argument("--process-id", type=int, default=None)
 
 
 def check_tuning_options(a) -> None:
@@ -189,14 +193,33 @@ def search_space(system, params, a):
 
 
 def initialise_distributed(a) -> None:
-    """``jax.distributed.initialize()`` (from the cluster's environment)."""
-    if a.distributed:
-        import jax
+    """``jax.distributed.initialize`` with the flags, or from the cluster's
+    environment (SLURM, Open MPI, ...) where they are left out."""
+    if not a.distributed:
+        if a.coordinator or a.num_processes is not None or a.process_id is not None:
+            raise UsageError(
+                "--coordinator, --num-processes and --process-id need --distributed"
+            )
+        return
+    import jax
 
-        try:
-            jax.distributed.initialize()
-        except (RuntimeError, ValueError) as e:
-            raise UsageError(f"--distributed: {_one_line(e)}") from None
+    if a.num_processes is not None and a.num_processes < 1:
+        raise UsageError(f"--num-processes must be >= 1, got {a.num_processes}")
+    if a.process_id is not None and not (
+        0 <= a.process_id < (a.num_processes or 1 << 30)
+    ):
+        raise UsageError(f"--process-id {a.process_id} is not in [0, --num-processes)")
+    try:
+        jax.distributed.initialize(a.coordinator, a.num_processes, a.process_id)
+    except (RuntimeError, ValueError) as e:
+        raise UsageError(f"--distributed: {_one_line(e)}") from None
+
+
+def writes_outputs() -> bool:
+    """Whether this process writes the run's files (process 0 of a distributed run)."""
+    import jax
+
+    return jax.process_index() == 0
 
 
 def _one_line(error) -> str:

@@ -78,6 +78,8 @@ def run(argv=None) -> dict:
     cost = make_cost(a, system)
     space = common.search_space(system, params, a)
     result = tune(space, cost, **common.tune_options(a))
+    if not common.writes_outputs():
+        return {"cost": result.cost, "vector": [float(v) for v in result.vector]}
     return write_outputs(Path(a.out), a, system, params, cost, result)
 
 

@@ -126,6 +126,8 @@ def run(argv=None) -> dict:
     cost = data_cost(system, *train)
     validation = None if val is None else data_cost(system, *val)
     result = tune(space, cost, validation=validation, **common.tune_options(a))
+    if not common.writes_outputs():
+        return {"cost": result.cost, "vector": [float(v) for v in result.vector]}
     return write_outputs(Path(a.out), a, system, params, cost, validation, result)
 
 

@@ -18,11 +18,35 @@ import numpy as np
 
 from . import checkpoint as ckpt
 from . import refine as refine_
+from . import sharding as sharding_
 from . import strategy as strategy_
 
 
 def _chunk(strategy, problem, key, state, n, sharding):
-    return strategy_.run_chunk(strategy, problem.batch, key, state, n, None, sharding)
+    state, history = strategy_.run_chunk(
+        strategy, problem.batch, key, state, n, None, sharding
+    )
+    if sharding is not None:
+        # the whole state on every device (and host): readable for checkpoints
+        replicated = sharding_.replicated_like(sharding)
+        state, history = jax.lax.with_sharding_constraint((state, history), replicated)
+    return state, history
+
+
+def replicate(tree, sharding):
+    """``tree`` placed whole on every device of ``sharding``'s mesh (every host's:
+    the values must be the same on every process, as they are for a seeded run)."""
+    if sharding is None:
+        return tree
+    replicated = sharding_.replicated_like(sharding)
+
+    def put(a):
+        if jax.dtypes.issubdtype(a.dtype, jax.dtypes.prng_key):
+            data = jax.device_put(np.asarray(jax.random.key_data(a)), replicated)
+            return jax.random.wrap_key_data(data, impl=jax.random.key_impl(a))
+        return jax.device_put(np.asarray(a), replicated)
+
+    return jax.tree.map(put, tree)
 
 
 def _refine(problem, start, steps, optimizer, learning_rate, clip_norm):
@@ -61,7 +85,7 @@ class Stages:
             self.arrays = arrays
 
     def save(self, stage, **counters):
-        if self.path is not None:
+        if self.path is not None and jax.process_index() == 0:
             header = {"config": self.config, "stage": stage, **counters}
             ckpt.save(self.path, self.arrays, header)
 
@@ -95,6 +119,8 @@ class Stages:
                 )
                 out += list(values)
         done = int(state.iteration)
+        if jax.process_count() > 1:
+            problem, state, key = replicate((problem, state, key), sharding)
         while done < total:
             n = min(self.chunk, total - done)
             state, hist = jit_chunk(strat, problem, key, state, n, sharding)

@@ -221,8 +221,9 @@ def tune(
         resume: continue from ``checkpoint`` when it exists.
         progress: ``progress(stage, done, total, best_cost)`` or ``None``.
         chunk: iterations per jitted call (does not change the results).
-        sharding: ``"auto"`` (every local device when the swarm splits evenly),
-            ``None`` or a ``jax.sharding.NamedSharding``.
+        sharding: ``"auto"`` (every device, of every process after
+            ``jax.distributed.initialize``, when the swarm splits evenly), ``None``
+            or a ``jax.sharding.NamedSharding``.
 
     Returns:
         A ``TuneResult``.
@@ -255,7 +256,7 @@ def tune(
     }
     run = Stages(checkpoint, config, progress, resume, chunk)
     if sharding == "auto":
-        n = jax.local_device_count()
+        n = jax.device_count()
         sharding = sharding_.population_sharding() if n > 1 else None
         if sharding is not None and not sharding_.fits(particles, sharding):
             sharding = None
