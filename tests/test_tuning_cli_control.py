@@ -77,6 +77,8 @@ def test_control_end_to_end_with_kill_and_resume(fis, tmp_path, monkeypatch):
         "memberships_after.png",
         "tuned.fis",
         "tuned.fll",
+        "tuned.c",
+        "tuned.h",
     ):
         assert (tmp_path / "whole" / name).stat().st_size > 0, name
     system, params = fj.io.load_fis(tmp_path / "whole" / "tuned.fis")

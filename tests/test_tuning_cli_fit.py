@@ -75,6 +75,8 @@ def test_fit_end_to_end_recovers_the_system(problem, tmp_path):
         "memberships_before.png",
         "memberships_after.png",
         "tuned.fll",
+        "tuned.c",
+        "tuned.h",
     ):
         assert (tmp_path / name).stat().st_size > 0, name
     # the tuned file loads back and has the reported cost on the training rows

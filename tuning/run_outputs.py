@@ -49,13 +49,15 @@ def write_history(out: Path, history) -> None:
 
 
 def write_systems(out: Path, system, params, stem: str = "tuned") -> list[str]:
-    """``tuned.fis`` and ``tuned.fll``; returns a note per file not written."""
+    """``tuned.fis``, ``tuned.fll`` and ``tuned.c`` / ``tuned.h``; returns a note per
+    file not written."""
     import fuzzyjax as fj
 
     notes = []
     for name, save in (
         (f"{stem}.fis", fj.io.save_fis),
         (f"{stem}.fll", fj.io.save_fll),
+        (f"{stem}.c", fj.io.save_c),  # and {stem}.h beside it
     ):
         try:
             save(system, params, out / name)
