@@ -11,12 +11,21 @@ the lower point), fuzzylite's ``leftmost_maximum`` / ``rightmost_maximum`` the
 leftmost / rightmost maximum point. ``.fis`` files load with the first, ``.fll`` with
 the second. Each returns ``default`` where the set is empty (no rule fired), never NaN,
 and its gradients are finite there too.
+
+A set (or a Sugeno rule base) is empty only where its total is below the dtype's
+smallest normal number (``is_empty``): a weight of ``exp(-32)`` still decides the
+output, as in MATLAB. Ratios are computed on weights rescaled to a peak of 1 and on
+values relative to their range (offset and scale), so no sum overflows or underflows,
+and grid results are clamped to the samples' range (inside the universe).
 """
 
 from __future__ import annotations
 
+import jax
 import jax.numpy as jnp
 import numpy as np
+
+from .membership import bounded_ratio
 
 MAMDANI_DEFUZZIFIERS = (
     "centroid",
@@ -29,8 +38,43 @@ MAMDANI_DEFUZZIFIERS = (
 )
 SUGENO_DEFUZZIFIERS = ("weighted_average", "weighted_sum")
 
-# Below this total membership an aggregated set counts as empty.
+# The type-2 reduction's cut-off for an empty set (type-1 sets use ``is_empty``).
 EMPTY = 1e-12
+
+
+def is_empty(total):
+    """Whether a total membership (or total firing strength) counts as no firing:
+    exactly zero, or below the dtype's smallest normal number."""
+    return ~(total >= jnp.finfo(total.dtype).tiny)
+
+
+def _peak(weights):
+    m = jnp.max(weights, axis=-1, keepdims=True)
+    return jnp.where(m >= jnp.finfo(weights.dtype).tiny, m, 1.0)
+
+
+@jax.custom_vjp
+def relative(weights):
+    """``weights`` (non-negative) divided by their maximum along the last axis.
+
+    For the scale-invariant ratios below: the maximum is held constant in the
+    gradient (exact, as the ratio does not depend on it), and a cotangent that the
+    division by a tiny maximum would overflow is clamped to the largest finite value.
+    """
+    return bounded_ratio(weights, _peak(weights))
+
+
+def _relative_fwd(weights):
+    peak = _peak(weights)
+    return bounded_ratio(weights, peak), peak
+
+
+def _relative_bwd(peak, cotangent):
+    big = jnp.finfo(cotangent.dtype).max
+    return (jnp.clip(cotangent / peak, -big, big),)
+
+
+relative.defvjp(_relative_fwd, _relative_bwd)
 
 
 def grid(universe: tuple[float, float], resolution: int, rule: str = "endpoints"):
@@ -49,37 +93,52 @@ def grid(universe: tuple[float, float], resolution: int, rule: str = "endpoints"
     return jnp.asarray(z)  # float64 rounded once to JAX's default float
 
 
-def _safe_ratio(num, den, default):
-    empty = den <= EMPTY
-    return jnp.where(empty, default, num / jnp.where(empty, 1.0, den))
+def _span(z):
+    """``(mid, half)`` of the samples' range, computed without overflow."""
+    lo, hi = z[0], z[-1]
+    return 0.5 * lo + 0.5 * hi, 0.5 * hi - 0.5 * lo
 
 
 def centroid(membership, z, default):
-    """Sampled centre of gravity ``sum(mu z) / sum(mu)`` over the last axis."""
-    moments = membership @ jnp.stack([z, jnp.ones_like(z)], axis=-1)  # one pass
-    return _safe_ratio(moments[..., 0], moments[..., 1], default)
+    """Sampled centre of gravity ``sum(mu z) / sum(mu)`` over the last axis.
+
+    Computed relative to the grid's range (``z`` ascending): positions ``u`` in
+    [-1, 1] and weights rescaled to a peak of 1, then ``mid + half * u`` clamped to
+    ``[z[0], z[-1]]``.
+    """
+    mid, half = _span(z)
+    u = bounded_ratio(z - mid, half)
+    w = relative(membership)
+    moments = w @ jnp.stack([u, jnp.ones_like(u)], axis=-1)  # one pass
+    empty = is_empty(jnp.sum(membership, axis=-1))
+    ratio = moments[..., 0] / jnp.where(empty, 1.0, moments[..., 1])
+    value = jnp.clip(mid + half * jnp.clip(ratio, -1.0, 1.0), z[0], z[-1])
+    return jnp.where(empty, default, value)
 
 
 def bisector(membership, z, default):
     """First sample at which the cumulated area reaches half of the total."""
-    area = jnp.cumsum(membership, axis=-1)
+    area = jnp.cumsum(relative(membership), axis=-1)
     total = area[..., -1:]
     index = jnp.argmax(area >= 0.5 * total, axis=-1)
-    return jnp.where(total[..., 0] <= EMPTY, default, z[index])
+    empty = is_empty(jnp.sum(membership, axis=-1))
+    return jnp.where(empty, default, z[index])
 
 
 def _maxima(membership):
     peak = jnp.max(membership, axis=-1, keepdims=True)
     at_peak = membership >= peak * (1.0 - 1e-6)
-    return peak[..., 0] <= EMPTY, at_peak
+    return is_empty(jnp.sum(membership, axis=-1)), at_peak
 
 
 def mean_of_maximum(membership, z, default):
     """Mean of the samples where the set reaches its maximum."""
     empty, at_peak = _maxima(membership)
+    mid, half = _span(z)
     count = jnp.sum(at_peak, axis=-1)
-    mean = jnp.sum(jnp.where(at_peak, z, 0.0), axis=-1) / jnp.maximum(count, 1)
-    return jnp.where(empty, default, mean)
+    u = jnp.sum(jnp.where(at_peak, bounded_ratio(z - mid, half), 0.0), axis=-1)
+    mean = mid + half * jnp.clip(u / jnp.maximum(count, 1), -1.0, 1.0)
+    return jnp.where(empty, default, jnp.clip(mean, z[0], z[-1]))
 
 
 def smallest_of_maximum(membership, z, default):
@@ -120,15 +179,34 @@ MAMDANI = {
 }
 
 
+def _largest(value):
+    m = jnp.max(jnp.abs(value), axis=-1, keepdims=True)
+    return jax.lax.stop_gradient(jnp.where(m >= jnp.finfo(value.dtype).tiny, m, 1.0))
+
+
 def weighted_average(strength, value, default):
-    """Sugeno: ``sum(w z) / sum(w)`` over the last (rule) axis."""
-    return _safe_ratio(jnp.sum(strength * value, -1), jnp.sum(strength, -1), default)
+    """Sugeno: ``sum(w z) / sum(w)`` over the last (rule) axis.
+
+    Scale-invariant in ``w``: computed on rescaled weights and on values divided by
+    their largest magnitude (held constant in the gradient, which is exact), so the
+    result lies between the smallest and largest value and never overflows.
+    """
+    w = relative(strength)
+    scale = _largest(value)
+    empty = is_empty(jnp.sum(strength, -1))
+    total = jnp.sum(w * bounded_ratio(value, scale), -1)
+    ratio = total / jnp.where(empty, 1.0, jnp.sum(w, -1))
+    return jnp.where(empty, default, scale[..., 0] * jnp.clip(ratio, -1.0, 1.0))
 
 
 def weighted_sum(strength, value, default):
-    """Sugeno: ``sum(w z)``; ``default`` when no rule fires."""
-    total = jnp.sum(strength, axis=-1)
-    return jnp.where(total <= EMPTY, default, jnp.sum(strength * value, axis=-1))
+    """Sugeno: ``sum(w z)``; ``default`` when no rule fires. Clamped to the finite
+    range of the dtype."""
+    big = jnp.finfo(value.dtype).max
+    scale = _largest(value)
+    total = scale[..., 0] * jnp.sum(strength * bounded_ratio(value, scale), axis=-1)
+    empty = is_empty(jnp.sum(strength, axis=-1))
+    return jnp.where(empty, default, jnp.clip(total, -big, big))
 
 
 SUGENO = {"weighted_average": weighted_average, "weighted_sum": weighted_sum}

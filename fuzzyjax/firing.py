@@ -74,13 +74,32 @@ def items(system: FuzzySystem, o: int) -> tuple[tuple[int, tuple[int, ...]], ...
     )
 
 
+def sanitised_degrees(variable, block: dict, values):
+    """``sample_terms`` for crisp inputs that may be NaN or infinite.
+
+    A NaN input has degree 0 in every term, and so does any NaN degree (from traced
+    parameters out of their domain): neither ever counts as firing. The NaN is
+    replaced *before* the membership functions see it (the double-``where`` rule), so
+    its row contributes exactly zero to every gradient; infinite inputs take each
+    function's limit, with finite gradients.
+    """
+    missing = jnp.isnan(values)
+    degrees, order = sample_terms(variable, block, jnp.where(missing, 0.0, values))
+    ok = ~missing[:, None] & ~jnp.isnan(degrees)
+    return jnp.where(ok, degrees, 0.0), order
+
+
 def _degrees(system: FuzzySystem, inputs: dict, x):
     """Per input: degrees ``(B, T)`` (NaN inputs have degree 0) and the term order."""
-    result = []
-    for i, var in enumerate(system.inputs):
-        degrees, order = sample_terms(var, inputs[var.name], x[:, i])
-        result.append((jnp.where(jnp.isnan(x[:, i : i + 1]), 0.0, degrees), order))
-    return result
+    return [
+        sanitised_degrees(var, inputs[var.name], x[:, i])
+        for i, var in enumerate(system.inputs)
+    ]
+
+
+def clipped_weights(weights):
+    """Rule weights clipped to [0, 1]; a NaN weight is 0 (the rule never fires)."""
+    return jnp.where(jnp.isnan(weights), 0.0, jnp.clip(weights, 0.0, 1.0))
 
 
 def _and(system, a, b, minimum=jnp.minimum):
@@ -123,7 +142,7 @@ def _strength_columns(system: FuzzySystem, inputs: dict, weights, x):
 
 
 def _activations_by_columns(system: FuzzySystem, inputs: dict, weights, x):
-    columns = _strength_columns(system, inputs, jnp.clip(weights, 0.0, 1.0), x)
+    columns = _strength_columns(system, inputs, clipped_weights(weights), x)
     result = []
     for o in range(len(system.outputs)):
         acts = []
@@ -186,7 +205,7 @@ def rule_strengths(system: FuzzySystem, inputs: dict, weights, x):
         strength = strength_and
     else:
         strength = jnp.where(tables.is_or, strength_or, strength_and)
-    return strength * jnp.clip(weights, 0.0, 1.0)
+    return strength * clipped_weights(weights)
 
 
 def _activations_by_matrix(system: FuzzySystem, inputs: dict, weights, x):

@@ -3,7 +3,19 @@
 ``evaluate(system, params, x)`` maps crisp inputs ``x[..., n_inputs]`` to crisp outputs
 ``y[..., n_outputs]`` over any leading batch shape. It is jitted (the system is static),
 works under ``jax.vmap`` and ``jax.grad`` with respect to every parameter, and never
-returns NaN for finite inputs.
+returns NaN, for any input (NaN, infinite, huge or denormal ones included); its
+gradients are finite too, and a NaN row contributes exactly zero to them.
+
+Dtypes: the computation runs in the input's dtype when it is float32 or float64, and
+in float32 for float16, bfloat16 and integer inputs, whose outputs are float32 (a
+half-precision output grid would overflow above 65504). Each output universe must be
+representable in that dtype (finite, ``lo < hi`` after rounding), or ``evaluate``
+raises a ``ValueError`` naming the output.
+
+Mamdani outputs on the grid (``grid``: ``resolution`` samples of the output's universe,
+in the evaluation dtype) lie within the samples' range, hence inside the universe;
+where no rule fires (total membership below the dtype's smallest normal number) the
+output is the default.
 
 For Mamdani systems with ``max`` aggregation (any implication) or ``sum`` aggregation
 with ``product`` implication, the firing strengths are first aggregated per consequent
@@ -48,7 +60,31 @@ def _check_input(system: FuzzySystem, x):
         )
     if not jnp.issubdtype(x.dtype, jnp.floating):
         x = x.astype(jnp.result_type(float))
+    if jnp.finfo(x.dtype).bits < 32:
+        x = x.astype(jnp.float32)  # float16 / bfloat16: computed in float32
     return x
+
+
+def check_universes(system: FuzzySystem, dtype) -> None:
+    """Raise a ``ValueError`` naming the first output whose universe or default is not
+    representable in ``dtype`` (the evaluation dtype)."""
+    info = np.finfo(dtype)
+    for v, default in zip(system.outputs, system.default_values(), strict=True):
+        with np.errstate(all="ignore"):
+            lo, hi, d = (np.asarray(u, dtype) for u in (*v.universe, default))
+        with np.errstate(all="ignore"):
+            width = hi - lo
+        if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi and np.isfinite(width)):
+            raise ValueError(
+                f"output {v.name!r}: universe {v.universe} is not a finite lo < hi "
+                f"of finite width in {info.dtype} (largest {info.max:.3g}, resolution "
+                f"{info.resolution:g}); evaluate in float64 (jax_enable_x64) or "
+                "rescale the output"
+            )
+        if not np.isfinite(d):
+            raise ValueError(
+                f"output {v.name!r}: default {default} overflows {info.dtype}"
+            )
 
 
 def fuzzify(system: FuzzySystem, params: Params, x):
@@ -62,7 +98,7 @@ def fuzzify(system: FuzzySystem, params: Params, x):
     """
     result = []
     for i, v in enumerate(system.inputs):
-        degrees, order = firing.sample_terms(v, params.inputs[v.name], x[:, i])
+        degrees, order = firing.sanitised_degrees(v, params.inputs[v.name], x[:, i])
         result.append(degrees[:, np.argsort(order)])
     return tuple(result)
 
@@ -122,7 +158,8 @@ def aggregate_sets(system: FuzzySystem, activation, sets):
 def _sugeno_output(system: FuzzySystem, params: Params, x, activation, o: int):
     var = system.outputs[o]
     plan = firing.items(system, o)
-    x_safe = jnp.where(jnp.isnan(x), 0.0, x)
+    big = jnp.finfo(x.dtype).max
+    x_safe = jnp.where(jnp.isnan(x), 0.0, jnp.clip(x, -big, big))
     values = []
     for t in var.terms:
         p = params.outputs[var.name][t.name]
@@ -132,6 +169,9 @@ def _sugeno_output(system: FuzzySystem, params: Params, x, activation, o: int):
             else x_safe @ p[:-1] + p[-1]
         )
     values = jnp.stack(values, axis=-1)  # (B, J)
+    # A consequent that overflows takes the largest finite value of its sign; one
+    # that is undefined (inf - inf) counts as 0. The weighted average stays finite.
+    values = jnp.where(jnp.isnan(values), 0.0, jnp.clip(values, -big, big))
     pick = np.zeros((len(var.terms), len(plan)))  # exact one-hot: term -> rule
     for p, (k, _) in enumerate(plan):
         pick[k, p] = 1.0
@@ -195,6 +235,7 @@ def evaluate(system: FuzzySystem, params: Params, x):
     """
     system.check_params(params)
     x = _check_input(system, x)
+    check_universes(system, x.dtype)
     batch = x.shape[:-1]
     rows = x.reshape(-1, x.shape[-1])
 
@@ -247,6 +288,7 @@ def aggregated_output(system: FuzzySystem, params: Params, x) -> OutputSets:
         raise ValueError("aggregated_output needs a Mamdani system")
     system.check_params(params)
     x = _check_input(system, x)
+    check_universes(system, x.dtype)
     rows = x.reshape(-1, x.shape[-1])
     acts = firing.activations(system, params.inputs, params.rule_weights, rows)
     grids, sets = [], []

@@ -56,26 +56,76 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import NamedTuple
 
+import jax
 import jax.numpy as jnp
 
 # Exponent bound: where a function's exponent passes it, the degree is set to exactly
 # 0 (or 1); the difference is below exp(-80) ~ 1.8e-35, and every exponential stays
 # finite, so values and gradients do too.
 MAX_EXPONENT = 80.0
+# |x - mean| / sigma beyond which a Gaussian's exponent passes MAX_EXPONENT.
+_GAUSSIAN_REACH = (2.0 * MAX_EXPONENT) ** 0.5
+# Bound on the bell's exponent b: far beyond any useful value, and 2 b log|t| stays
+# finite for every finite t.
+_MAX_BELL_POWER = 1e30
+
+
+def min_width(*arrays) -> float:
+    """Narrowest width (of a flank, or a sigma) treated as a slope rather than a step.
+
+    ``sqrt`` of the dtype's smallest normal (1.1e-19 in float32, 1.5e-154 in float64):
+    below it ``1 / width**2`` would overflow, so a flank that narrow is a step (its
+    value differs from the slope's on an interval narrower than one ulp of ``x`` for
+    any ``|x| >= 1e-12``), and the gradients stay finite for every width.
+    """
+    dtype = jnp.result_type(*arrays, 0.0)
+    return float(jnp.finfo(dtype).tiny) ** 0.5
+
+
+def bounded_ratio(a, b):
+    """``a / b`` for ``b > 0`` and ``|a| <= b``, also where ``1 / b`` is subnormal.
+
+    XLA divides by a broadcast divisor through its reciprocal, and the CPU flushes a
+    subnormal reciprocal to zero (``1 / 3e38`` in float32), which would make every such
+    ratio 0. Above ``1 / tiny`` the ratio is taken as ``(a r) r`` with
+    ``r = 1 / sqrt(b)``; both factors stay normal when ``|a| <= b``.
+    """
+    large = 1.0 / jnp.finfo(jnp.result_type(a, b, 0.0)).tiny
+    wide = b > large
+    r = jax.lax.rsqrt(jnp.where(wide, b, 1.0))
+    return jnp.where(wide, (a * r) * r, a / jnp.where(wide, 1.0, b))
+
+
+def _unit(d, width):
+    """``clip(d / width, 0, 1)`` for ``width > 0``, exactly 1 at ``d == width``, with
+    finite gradients for any ``d`` (also +-inf: the double-``where`` rule)."""
+    inside = (d > 0) & (d < width)
+    t = bounded_ratio(jnp.where(inside, d, 0.0), width)
+    return jnp.where(d >= width, 1.0, jnp.where(inside, t, 0.0))
+
+
+def _flank(x, a, b, curve):
+    """0 below ``a``, 1 from ``b`` on, ``curve(t)`` between, ``t = (x - a) / (b - a)``.
+
+    ``a == -inf`` is an open shoulder (1 everywhere); a width below ``min_width`` (or
+    ``a == b``, or an infinite ``b``) is a step at ``b``.
+    """
+    x, a, b = jnp.asarray(x), jnp.asarray(a), jnp.asarray(b)  # b - a in x's dtype
+    width = b - a
+    sloped = (width > min_width(x, a, b)) & jnp.isfinite(width)
+    safe_width = jnp.where(sloped, width, 1.0)
+    safe_a = jnp.where(jnp.isfinite(a), a, 0.0)
+    t = _unit(x - safe_a, safe_width)
+    step = jnp.where(x >= b, 1.0, 0.0)
+    return jnp.where(jnp.isneginf(a), 1.0, jnp.where(sloped, curve(t), step))
 
 
 def _rise(x, a, b):
-    """Left flank: 0 below ``a``, 1 from ``b`` on, linear between.
+    """Left flank: 0 below ``a``, 1 from ``b`` on, linear between (exactly 1 at ``b``).
 
     ``a == -inf`` is an open shoulder (1 everywhere); ``a == b`` is a step at ``b``.
     """
-    width = b - a
-    sloped = (width > 0) & jnp.isfinite(width)
-    safe_width = jnp.where(sloped, width, 1.0)
-    safe_a = jnp.where(jnp.isfinite(a), a, 0.0)
-    ramp = jnp.clip((x - safe_a) * (1.0 / safe_width), 0.0, 1.0)
-    step = jnp.where(x >= b, 1.0, 0.0)
-    return jnp.where(jnp.isneginf(a), 1.0, jnp.where(sloped, ramp, step))
+    return _flank(x, a, b, lambda t: t)
 
 
 def _fall(x, c, d):
@@ -93,38 +143,52 @@ def trapezoid(x, a, b, c, d):
     return jnp.minimum(_rise(x, a, b), _fall(x, c, d))
 
 
+def _spread(x, width):
+    """``(|width|, whether it is wider than min_width, a safe divisor)``."""
+    span = jnp.abs(width)
+    positive = span > min_width(x, width)
+    return span, positive, jnp.where(positive, span, 1.0)
+
+
 def gaussian(x, mean, sigma):
-    """Gaussian bell; ``sigma == 0`` is a spike (1 at ``mean``, 0 elsewhere)."""
-    spread = jnp.abs(sigma)
-    positive = spread > 0
-    safe = jnp.where(positive, spread, 1.0)
-    t = jnp.where(positive, (x - mean) * (1.0 / safe), jnp.where(x == mean, 0.0, 1e3))
-    q = 0.5 * jnp.square(jnp.clip(t, -1e3, 1e3))
-    return jnp.where(q >= MAX_EXPONENT, 0.0, jnp.exp(-jnp.minimum(q, MAX_EXPONENT)))
+    """Gaussian bell; ``sigma == 0`` (or below ``min_width``) is a spike (1 at
+    ``mean``, 0 elsewhere)."""
+    _, positive, safe = _spread(x, sigma)
+    d = x - mean
+    near = jnp.abs(d) < _GAUSSIAN_REACH * safe  # false for infinite d
+    t = bounded_ratio(jnp.where(near, d, 0.0) / _GAUSSIAN_REACH, safe)
+    value = jnp.where(near, jnp.exp(-0.5 * jnp.square(_GAUSSIAN_REACH * t)), 0.0)
+    return jnp.where(positive, value, jnp.where(x == mean, 1.0, 0.0))
 
 
 def bell(x, a, b, c):
     """Generalised bell ``1 / (1 + |(x - c) / a|^(2 b))``; ``a == 0`` is a spike."""
-    width = jnp.abs(a)
-    positive = width > 0
-    safe = jnp.where(positive, width, 1.0)
-    t = jnp.abs(
-        jnp.where(positive, (x - c) * (1.0 / safe), jnp.where(x == c, 0.0, 1e3))
-    )
-    # (x - c) / a overflows to inf for huge inputs; a finite bound keeps log_t finite,
-    # so the exponent's gradient in b is 0 * log_t = 0 rather than 0 * inf = NaN.
-    t = jnp.minimum(t, jnp.finfo(t.dtype).max)
-    nonzero = t > 0
-    log_t = jnp.log(jnp.where(nonzero, t, 1.0))
-    exponent = jnp.clip(2.0 * b * log_t, -MAX_EXPONENT, MAX_EXPONENT)
+    _, positive, safe = _spread(x, a)
+    d = jnp.abs(x - c)
+    nonzero = d > 0
+    # log|t| = log|x - c| - log|a| never overflows; an infinite |x - c| counts as the
+    # largest finite one (the exponent is clipped long before).
+    big = jnp.finfo(jnp.result_type(d, 0.0)).max
+    finite_d = jnp.where(jnp.isfinite(d), d, big)
+    log_t = jnp.log(jnp.where(nonzero, finite_d, 1.0)) - jnp.log(safe)
+    power = jnp.clip(b, -_MAX_BELL_POWER, _MAX_BELL_POWER)
+    exponent = jnp.clip(2.0 * power * log_t, -MAX_EXPONENT, MAX_EXPONENT)
     value = jnp.where(nonzero, 1.0 / (1.0 + jnp.exp(exponent)), 1.0)
-    outside = (exponent >= MAX_EXPONENT) | (~positive & (x != c))
-    return jnp.where(outside, 0.0, value)
+    value = jnp.where(exponent >= MAX_EXPONENT, 0.0, value)
+    return jnp.where(positive, value, jnp.where(x == c, 1.0, 0.0))
 
 
 def sigmoid(x, slope, center):
     """Logistic ``1 / (1 + exp(-slope (x - center)))``."""
-    z = jnp.clip(slope * (x - center), -MAX_EXPONENT, MAX_EXPONENT)
+    d = x - center
+    finite = jnp.isfinite(d)
+    # an infinite distance gives the limit: 0 or 1 (0.5 for a zero slope)
+    z = jnp.where(
+        finite,
+        slope * jnp.where(finite, d, 0.0),
+        jnp.sign(slope) * jnp.sign(d) * MAX_EXPONENT,
+    )
+    z = jnp.clip(z, -MAX_EXPONENT, MAX_EXPONENT)
     value = 1.0 / (1.0 + jnp.exp(-z))
     return jnp.where(z <= -MAX_EXPONENT, 0.0, jnp.where(z >= MAX_EXPONENT, 1.0, value))
 
@@ -134,14 +198,9 @@ def _spline_rise(x, a, b):
 
     ``a == -inf`` is 1 everywhere; ``a == b`` is a step at ``b`` (as MATLAB's smf).
     """
-    width = b - a
-    sloped = (width > 0) & jnp.isfinite(width)
-    safe_width = jnp.where(sloped, width, 1.0)
-    safe_a = jnp.where(jnp.isfinite(a), a, 0.0)
-    t = jnp.clip((x - safe_a) / safe_width, 0.0, 1.0)
-    spline = jnp.where(t <= 0.5, 2.0 * t * t, 1.0 - 2.0 * (1.0 - t) ** 2)
-    step = jnp.where(x >= b, 1.0, 0.0)
-    return jnp.where(jnp.isneginf(a), 1.0, jnp.where(sloped, spline, step))
+    return _flank(
+        x, a, b, lambda t: jnp.where(t <= 0.5, 2.0 * t * t, 1.0 - 2.0 * (1.0 - t) ** 2)
+    )
 
 
 def gaussian2(x, mean1, sigma1, mean2, sigma2):
@@ -196,26 +255,27 @@ def ramp(x, start, end):
 def cosine(x, center, width):
     """Raised cosine of total width ``width`` around ``center``; 0 outside it.
 
-    ``width == 0`` is a spike (1 at ``center``, 0 elsewhere).
+    ``width == 0`` (or below ``min_width``) is a spike (1 at ``center``, 0 elsewhere).
     """
-    span = jnp.abs(width)
-    positive = span > 0
-    safe = jnp.where(positive, span, 1.0)
-    t = jnp.where(positive, (x - center) / safe, jnp.where(x == center, 0.0, 1.0))
-    inside = jnp.abs(t) <= 0.5
-    t = jnp.clip(t, -0.5, 0.5)
-    return jnp.where(inside, 0.5 * (1.0 + jnp.cos(2.0 * jnp.pi * t)), 0.0)
+    _, positive, safe = _spread(x, width)
+    d = x - center
+    inside = jnp.abs(d) <= 0.5 * safe  # false for infinite d
+    t = bounded_ratio(jnp.where(inside, d, 0.0), safe)
+    value = jnp.where(inside, 0.5 * (1.0 + jnp.cos(2.0 * jnp.pi * t)), 0.0)
+    return jnp.where(positive, value, jnp.where(x == center, 1.0, 0.0))
 
 
 def spike(x, center, width):
-    """``exp(-|10 (x - center) / width|)``; ``width == 0`` is 1 at ``center`` only."""
-    span = jnp.abs(width)
-    positive = span > 0
-    safe = jnp.where(positive, span, 1.0)
-    t = jnp.where(
-        positive, 10.0 * (x - center) / safe, jnp.where(x == center, 0.0, 1e3)
-    )
-    return jnp.exp(-jnp.clip(jnp.abs(t), 0.0, MAX_EXPONENT))
+    """``exp(-|10 (x - center) / width|)``; ``width == 0`` is 1 at ``center`` only.
+
+    Exactly 0 where the exponent passes ``MAX_EXPONENT``.
+    """
+    _, positive, safe = _spread(x, width)
+    d = x - center
+    near = jnp.abs(d) < (MAX_EXPONENT / 10.0) * safe  # false for infinite d
+    t = bounded_ratio(jnp.where(near, d, 0.0) * (10.0 / MAX_EXPONENT), safe)
+    value = jnp.where(near, jnp.exp(-MAX_EXPONENT * jnp.abs(t)), 0.0)
+    return jnp.where(positive, value, jnp.where(x == center, 1.0, 0.0))
 
 
 def concave(x, inflection, end):

@@ -11,6 +11,7 @@ with.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 from functools import cached_property
 from typing import NamedTuple
@@ -90,6 +91,13 @@ class FuzzySystem:
 
     def __post_init__(self):
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
+        for label in ("inputs", "outputs", "rules"):
+            value = getattr(self, label)
+            if value is None or isinstance(value, (str, Variable)):
+                raise ValueError(
+                    f"{label} must be a sequence (a list or tuple), got {value!r}"
+                    + (": wrap the single rule in a list" if label == "rules" else "")
+                )
         set_("inputs", tuple(self.inputs))
         set_("outputs", tuple(self.outputs))
         set_(
@@ -121,10 +129,16 @@ class FuzzySystem:
             MAMDANI_DEFUZZIFIERS if self.kind == "mamdani" else SUGENO_DEFUZZIFIERS
         )
         operators.check_method(f"{self.kind} defuzzifier", self.defuzzifier, allowed)
-        if not isinstance(self.resolution, int) or self.resolution < 2:
+        if (
+            not isinstance(self.resolution, numbers.Integral)
+            or isinstance(self.resolution, bool)
+            or self.resolution < 2
+        ):
             raise ValueError(
-                f"resolution must be an integer >= 2, got {self.resolution}"
+                f"resolution must be an integer >= 2, got {self.resolution!r} "
+                f"({type(self.resolution).__name__})"
             )
+        set_("resolution", int(self.resolution))
         if self.grid not in ("endpoints", "midpoints"):
             raise ValueError(f"grid {self.grid!r} is not 'endpoints' or 'midpoints'")
         for v in self.inputs:

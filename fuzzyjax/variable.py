@@ -21,6 +21,21 @@ from functools import cached_property
 from .membership import SHAPES, SUGENO_SHAPES
 
 
+def _numbers(term) -> tuple[float, ...]:
+    """A term's parameters as floats, or a ValueError naming the term.
+
+    Piecewise shapes (``ordered``) may use -inf / +inf where the limit is defined (open
+    shoulders); every other shape needs finite parameters.
+    """
+    try:
+        return tuple(float(p) for p in term.parameters)
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"term {term.name!r}: parameters {term.parameters!r} must be a sequence "
+            "of numbers"
+        ) from None
+
+
 @dataclass(frozen=True)
 class Term:
     """A linguistic term: ``Term("ZD", "triangle", (-10.0, 0.0, 10.0))``.
@@ -43,7 +58,7 @@ class Term:
             raise ValueError(
                 f"term {self.name!r}: label {self.label!r} is not a string"
             )
-        object.__setattr__(self, "parameters", tuple(float(p) for p in self.parameters))
+        object.__setattr__(self, "parameters", _numbers(self))
         if self.shape in SHAPES:
             spec = SHAPES[self.shape]
             expected = len(spec.parameters)
@@ -54,6 +69,13 @@ class Term:
                 )
             if any(math.isnan(p) for p in self.parameters):
                 raise ValueError(f"term {self.name!r}: parameters contain NaN")
+            if not spec.ordered:
+                for label, p in zip(spec.parameters, self.parameters, strict=True):
+                    if not math.isfinite(p):
+                        raise ValueError(
+                            f"term {self.name!r} ({self.shape}): parameter {label} = "
+                            f"{p} must be finite"
+                        )
             if spec.ordered and any(
                 q < p
                 for p, q in zip(self.parameters, self.parameters[1:], strict=False)
@@ -96,14 +118,23 @@ class Variable:
             raise ValueError(
                 f"variable {self.name!r}: unit {self.unit!r} is not a string"
             )
-        if len(self.universe) != 2:
-            raise ValueError(f"variable {self.name!r}: universe must be (lo, hi)")
-        lo, hi = (float(u) for u in self.universe)
+        try:
+            lo, hi = (float(u) for u in self.universe)
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"variable {self.name!r}: universe must be (lo, hi), two numbers; got "
+                f"{self.universe!r}"
+            ) from None
         if not (math.isfinite(lo) and math.isfinite(hi)) or lo >= hi:
             raise ValueError(
                 f"variable {self.name!r}: universe ({lo}, {hi}) needs finite lo < hi"
             )
         object.__setattr__(self, "universe", (lo, hi))
+        if self.terms is None or isinstance(self.terms, (str, Term)):
+            raise ValueError(
+                f"variable {self.name!r}: terms must be a sequence of Term, got "
+                f"{self.terms!r}"
+            )
         object.__setattr__(self, "terms", tuple(self.terms))
         if not self.terms:
             raise ValueError(f"variable {self.name!r} has no terms")
