@@ -83,6 +83,11 @@ def grid(universe: tuple[float, float], resolution: int, rule: str = "endpoints"
     ``"endpoints"``: ``resolution`` points from lo to hi inclusive (MATLAB, simpful).
     ``"midpoints"``: the centres of ``resolution`` equal cells (fuzzylite's centroid).
     """
+    return jnp.asarray(grid_points(universe, resolution, rule))  # rounded once
+
+
+def grid_points(universe, resolution: int, rule: str = "endpoints") -> np.ndarray:
+    """``grid``'s points in float64 (numpy), before rounding to the evaluation dtype."""
     lo, hi = (float(u) for u in universe)
     k = np.arange(resolution, dtype=np.float64)
     if rule == "midpoints":
@@ -90,7 +95,7 @@ def grid(universe: tuple[float, float], resolution: int, rule: str = "endpoints"
     else:
         z = lo + (hi - lo) * k / (resolution - 1)
         z[-1] = hi
-    return jnp.asarray(z)  # float64 rounded once to JAX's default float
+    return z
 
 
 def _span(z):

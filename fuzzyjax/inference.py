@@ -232,6 +232,13 @@ def evaluate(system: FuzzySystem, params: Params, x):
 
     Returns:
         Outputs, shape ``(..., n_outputs)``, in the order of ``system.outputs``.
+
+    A NaN input has degree 0 in every term of its variable, and so has its negation
+    (``not`` gives 0, not 1): a rule that ANDs such a clause does not fire, and with
+    OR (``max`` or ``probor``, both with neutral element 0) its other clauses decide.
+    Where nothing fires the output is its default; the C export
+    (``fuzzyjax.io.save_c``) computes the same. Infinite inputs take each membership
+    function's limit.
     """
     system.check_params(params)
     x = _check_input(system, x)

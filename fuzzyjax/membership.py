@@ -174,7 +174,7 @@ def bell(x, a, b, c):
     power = jnp.clip(b, -_MAX_BELL_POWER, _MAX_BELL_POWER)
     exponent = jnp.clip(2.0 * power * log_t, -MAX_EXPONENT, MAX_EXPONENT)
     value = jnp.where(nonzero, 1.0 / (1.0 + jnp.exp(exponent)), 1.0)
-    value = jnp.where(exponent >= MAX_EXPONENT, 0.0, value)
+    value = jnp.where(nonzero & (exponent >= MAX_EXPONENT), 0.0, value)  # 1 at c
     return jnp.where(positive, value, jnp.where(x == c, 1.0, 0.0))
 
 

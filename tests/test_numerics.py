@@ -210,6 +210,15 @@ def test_near_coincident_knots_have_finite_gradients(width):
         assert np.isfinite(np.asarray(f(x, *p))).all()
 
 
+@pytest.mark.parametrize("a", [1e-10, 1e-15, 1e-18])
+def test_a_narrow_bell_is_one_at_its_centre(a):
+    # log|(x - c) / a| at x == c must not count -log(a) * 2b as the exponent
+    x = jnp.array([0.0, 0.5 * a, 3 * a], jnp.float32)
+    got = np.asarray(mf.bell(x, jnp.float32(a), 4.0, 0.0))
+    np.testing.assert_allclose(got, [1.0, 1 / (1 + 0.5**8), 1 / (1 + 3.0**8)], 1e-4)
+    assert got[0] == 1.0
+
+
 def test_huge_widths_do_not_flush_to_zero():
     # 1 / 3e38 is subnormal in float32: the ratios must not become 0
     x = jnp.array([1e37, 2e38], jnp.float32)

@@ -190,9 +190,12 @@ def guard(system: FuzzySystem, params: Params):
     return ok
 
 
-def _ratio(s0, s1, ref, default):
-    empty = s0 <= dz.EMPTY
-    return jnp.where(empty, default, ref + s1 / jnp.where(empty, 1.0, s0))
+def _ratio(s0, s1, ref, default, bounds):
+    """The grid's centroid from its sums: the default where the total is below the
+    smallest normal number (``defuzzify.is_empty``), else clamped to ``bounds``."""
+    empty = dz.is_empty(s0)
+    value = jnp.clip(ref + s1 / jnp.where(empty, 1.0, s0), *bounds)
+    return jnp.where(empty, default, value)
 
 
 def centroid(system, params, activation, o: int, default, sums=None, grid_path=None):
@@ -210,9 +213,15 @@ def centroid(system, params, activation, o: int, default, sums=None, grid_path=N
             the same, but compiles far more slowly).
     """
     sums = sums or series.grid_sums
+    var = system.outputs[o]
+    if sums is series.grid_sums:  # inside the samples' range, as the grid pass
+        z = dz.grid_points(var.universe, system.resolution, system.grid)
+        bounds = tuple(float(e) for e in z[[0, -1]].astype(activation.dtype))
+    else:
+        bounds = var.universe
 
     def closed(params, activation):
-        return _ratio(*moments(system, params, activation, o, sums), default)
+        return _ratio(*moments(system, params, activation, o, sums), default, bounds)
 
     if grid_path is None:
         return closed(params, activation)

@@ -30,8 +30,9 @@ def _interpolated(system: FuzzySystem, params: Params, activation, o: int, defau
     left, right, u = mu[:, :-1], mu[:, 1:], z[:-1] - ref
     area = jnp.sum(h * 0.5 * (left + right), -1)
     moment = jnp.sum(h * (left * (u + h / 2) + (right - left) * (u / 2 + h / 3)), -1)
-    empty = area <= dz.EMPTY
-    return jnp.where(empty, default, ref + moment / jnp.where(empty, 1.0, area))
+    empty = dz.is_empty(area)
+    value = jnp.clip(ref + moment / jnp.where(empty, 1.0, area), z[0], z[-1])
+    return jnp.where(empty, default, value)
 
 
 def _rows(system: FuzzySystem, params: Params, x, closed: bool):

@@ -21,7 +21,7 @@ class Writer(OutputWriter):
     def __init__(self, system, params, prefix, ctype: CType, units, sampled_sets):
         self.s, self.p, self.prefix, self.t = system, params, prefix, ctype
         self.units = units or {}
-        self.sampled = sampled_sets  # per output: (grid, {term index: samples})
+        self.sampled = sampled_sets  # per output: (grid, {term: samples}, relative)
         self.terms = TermWriter(ctype)
         self.in_ids = names.identifiers(v.name for v in system.inputs)
         self.out_ids = names.identifiers(v.name for v in system.outputs)
@@ -92,7 +92,10 @@ class Writer(OutputWriter):
         return "\n".join(lines)
 
     # ------------------------------------------------------------ firing
-    def _firing_body(self) -> list[str]:
+    def _fuzzify(self, every_missing: bool = False) -> list[str]:
+        """Declare and compute ``mu<i>[k]``, the degree of input ``i`` in each term
+        the rules use, and ``missing<i>`` (whether it is NaN) where a negated clause
+        needs it (or ``every_missing``)."""
         s, tables, T = self.s, self.s.tables, self.t.name
         lines = []
         used_terms = [
@@ -106,7 +109,7 @@ class Writer(OutputWriter):
                 f"    /* {names.comment(v.name)} */",
                 f"    {T} mu{i}[{len(v.terms)}];",
             ]
-            if tables.negated[:, i].any():
+            if every_missing or tables.negated[:, i].any():
                 lines.append(f"    const int missing{i} = in[{i}] != in[{i}];")
             lines += [
                 "    {",
@@ -122,6 +125,11 @@ class Writer(OutputWriter):
                     f"            mu{i}[{k}] = {expr}; /* {names.comment(t.label)} */"
                 )
             lines += ["        }", "    }"]
+        return lines
+
+    def _firing_body(self) -> list[str]:
+        s, tables = self.s, self.s.tables
+        lines = self._fuzzify()
         weights = np.clip(np.asarray(self.p.rule_weights, self.t.np), 0, 1)
         for r, rule in enumerate(s.rules):
             lines.append(f"    /* {r + 1}. {names.comment(rule)} */")
@@ -137,13 +145,17 @@ class Writer(OutputWriter):
             for m in clauses[1:]:
                 lines.append(f"    m = {m};")
                 lines.append(f"    s = {self._connect(bool(tables.is_or[r]))};")
-            lines.append(f"    strength[{r}] = s * {self.lit(weights[r])};")
+            lines.append(f"    strength[{r}] = fj_flush(s * {self.lit(weights[r])});")
         return lines
 
     def _connect(self, is_or: bool) -> str:
         if is_or:
-            return "s > m ? s : m" if self.s.or_method == "max" else "s + m - s * m"
-        return "s < m ? s : m" if self.s.and_method == "min" else "s * m"
+            return (
+                "s > m ? s : m"
+                if self.s.or_method == "max"
+                else "fj_flush(s + m - fj_flush(s * m))"
+            )
+        return "s < m ? s : m" if self.s.and_method == "min" else "fj_flush(s * m)"
 
     def firing_function(self) -> str:
         P, T = self.prefix, self.t.name
@@ -176,10 +188,15 @@ class Writer(OutputWriter):
         )
         if linear:
             n = len(s.inputs)
-            lines += [f"    {T} xs[{n}]; /* the inputs, NaN as 0 */", "    int i;"]
+            big = self.lit(np.finfo(self.t.np).max)
+            lines += [
+                f"    {T} xs[{n}]; /* the inputs, NaN as 0, clamped to finite */",
+                "    int i;",
+            ]
             lines += [
                 f"    for (i = 0; i < {n}; ++i) {{",
-                f"        xs[i] = in[i] != in[i] ? {self.lit(0)} : fj_input(in[i]);",
+                f"        xs[i] = in[i] != in[i] ? {self.lit(0)} : fj_input("
+                f"in[i] > {big} ? {big} : (in[i] < -{big} ? -{big} : in[i]));",
                 "    }",
             ]
         lines.append(f"    {P}_firing_strengths(in, strength);")
@@ -200,6 +217,8 @@ class Writer(OutputWriter):
         firing_fn = self.firing_function()
         evaluate_fn = self.evaluate_function()
         helpers = self.terms.helpers | {"input"}
+        if "fj_flush(" in firing_fn + evaluate_fn:
+            helpers.add("flush")
         includes = [f'#include "{header_name}"', "#include <float.h>"]
         if self.terms.libm or "HUGE_VAL" in firing_fn + evaluate_fn:
             includes.append("#include <math.h>")

@@ -16,7 +16,7 @@ import numpy as np
 from .. import defuzzify as dz
 from .. import firing
 from ..inference import aggregated_output
-from ..membership import membership
+from ..membership import bounded_ratio, membership
 from . import _c_names as names
 from ._c_terms import CType
 
@@ -38,14 +38,16 @@ class OutputWriter:
     """The output part of ``_c_emit.Writer`` (which sets ``s``, ``p``, ``prefix``,
     ``t``, ``sampled`` and ``lit``)."""
 
-    def _activations(self, o: int) -> tuple[list[str], list]:
+    def _activations(self, o: int, source="strength", declare=True):
+        """``(lines, plan)``: the lines computing ``act[p]``, each item's activation,
+        from the rules' values in the array ``source``."""
         plan = firing.items(self.s, o)
-        lines = [f"        {self.t.name} act[{len(plan)}];"]
+        lines = [f"        {self.t.name} act[{len(plan)}];"] if declare else []
         for p, (_, rules) in enumerate(plan):
-            a = f"strength[{rules[0]}]"
+            a = f"{source}[{rules[0]}]"
             lines.append(f"        act[{p}] = {a};")
             for r in rules[1:]:
-                b = f"strength[{r}]"
+                b = f"{source}[{r}]"
                 expr = (
                     f"act[{p}] > {b} ? act[{p}] : {b}"
                     if self.s.aggregation == "max"
@@ -59,13 +61,20 @@ class OutputWriter:
         if self.s.kind != "mamdani":
             return ""
         P, T, parts = self.prefix, self.t.name, []
-        for o, (z, sets) in enumerate(self.sampled):
+        for o, (z, sets, relative) in enumerate(self.sampled):
             v = self.s.outputs[o]
+            about = (
+                f"the {len(z)} samples of [{v.universe[0]:g}, {v.universe[1]:g}] "
+                f"({self.s.grid})"
+            )
+            if self.s.defuzzifier in ("centroid", "mom"):  # relative to the grid
+                about, name, table = f"{about}, relative: in [-1, 1]", "unit", relative
+            else:
+                name, table = "grid", z
             parts.append(
-                f"/* {names.comment(v.name)}: the {len(z)} samples of "
-                f"[{v.universe[0]:g}, {v.universe[1]:g}] ({self.s.grid}) */\n"
-                f"static const {T} {P}_grid{o}[{len(z)}] = {{\n"
-                f"{_table(self.t, z)}\n}};"
+                f"/* {names.comment(v.name)}: {about} */\n"
+                f"static const {T} {P}_{name}{o}[{len(z)}] = {{\n"
+                f"{_table(self.t, table)}\n}};"
             )
             rows = ",\n".join(
                 f"    {{ /* {names.comment(v.terms[k].label)} */\n"
@@ -81,7 +90,7 @@ class OutputWriter:
 
     def _mamdani_output(self, o: int) -> list[str]:
         P, T, s = self.prefix, self.t.name, self.s
-        z, sets = self.sampled[o]
+        z, sets, _ = self.sampled[o]
         G = len(z)
         lines, plan = self._activations(o)
         row = {k: n for n, k in enumerate(sets)}
@@ -110,119 +119,202 @@ class OutputWriter:
             "            }",
             "            for (g = first[k]; g <= last[k]; ++g) {",
         ]
-        implied = "a < mu[g] ? a : mu[g]" if s.implication == "min" else "a * mu[g]"
+        implied = (
+            "a < mu[g] ? a : mu[g]" if s.implication == "min" else "fj_flush(a * mu[g])"
+        )
         lines.append(f"                const {T} v = {implied};")
         combine = {
             "max": "agg[g] > v ? agg[g] : v",
             "sum": "agg[g] + v",
-            "probor": "agg[g] + v - agg[g] * v",
+            "probor": "fj_flush(agg[g] + v - fj_flush(agg[g] * v))",
         }[s.aggregation]
         lines += [f"                agg[g] = {combine};", "            }", "        }"]
         lines += self._defuzzify(o, G)
         return lines
 
+    def _tiny(self) -> str:
+        """The smallest normal number: a total below it counts as no firing."""
+        return self.lit(np.finfo(self.t.np).tiny)
+
+    def _span(self, o: int) -> tuple[str, str]:
+        """``defuzzify._span`` of output ``o``'s grid: ``(mid, half)`` literals."""
+        z = self.sampled[o][0]
+        half = self.t.value(0.5)
+        return self.lit(half * z[0] + half * z[-1]), self.lit(
+            half * z[-1] - half * z[0]
+        )
+
+    def _clamped(self, o: int, value: str) -> str:
+        """``value`` clamped to the grid's range, as the defuzzifiers clamp it."""
+        z = self.sampled[o][0]
+        lo, hi = self.lit(z[0]), self.lit(z[-1])
+        return f"{value} < {lo} ? {lo} : ({value} > {hi} ? {hi} : {value})"
+
     def _defuzzify(self, o: int, G: int) -> list[str]:
         P, T = self.prefix, self.t.name
-        zt = f"{P}_grid{o}"
+        zt, ut = f"{P}_grid{o}", f"{P}_unit{o}"
         default = self.lit(self.s.default_values()[o])
-        empty = self.lit(dz.EMPTY)
+        zero, one, tiny = self.lit(0), self.lit(1), self._tiny()
+        mid, half = self._span(o)
         method = self.s.defuzzifier
-        if method == "centroid":
-            return [
-                f"        {{ {T} num = {self.lit(0)}, den = {self.lit(0)};",
-                f"        for (g = 0; g < {G}; ++g) {{",
-                f"            num += agg[g] * {zt}[g];",
-                "            den += agg[g];",
-                "        }",
-                f"        out[{o}] = den <= {empty} ? {default} : num / den; }}",
-            ]
-        if method == "bisector":
-            return [
-                f"        {{ {T} total = {self.lit(0)}, area = {self.lit(0)}, half;",
-                f"        for (g = 0; g < {G}; ++g) {{",
-                "            total += agg[g];",
-                "        }",
-                f"        half = {self.lit(0.5)} * total;",
-                f"        for (g = 0; g < {G} - 1; ++g) {{",
-                "            area += agg[g];",
-                "            if (area >= half) {",
-                "                break;",
-                "            }",
-                "        }",
-                f"        out[{o}] = total <= {empty} ? {default} : {zt}[g]; }}",
-            ]
+        # The total decides emptiness; the weights are rescaled to a peak of 1.
         lines = [
-            f"        {{ {T} peak = {self.lit(0)}, cut;",
+            f"        {{ {T} peak = {zero}, total = {zero}, inv, ratio;",
             f"        for (g = 0; g < {G}; ++g) {{",
+            "            total += agg[g];",
             "            peak = agg[g] > peak ? agg[g] : peak;",
             "        }",
-            f"        cut = peak * {self.lit(PEAK_SLACK)};",
+            f"        inv = peak >= {tiny} ? {one} / peak : {one};",
+            f"        if (!(total >= {tiny})) {{",
+            f"            out[{o}] = {default};",
+            "        } else {",
+        ]
+        end = ["        } }"]
+        if method == "centroid":
+            lines += [
+                f"            {T} num = {zero}, den = {zero}, w, value;",
+                f"            for (g = 0; g < {G}; ++g) {{",
+                "                w = agg[g] * inv;",
+                f"                num += w * {ut}[g];",
+                "                den += w;",
+                "            }",
+                "            ratio = num / den;",
+                f"            ratio = ratio < -{one} ? -{one} : "
+                f"(ratio > {one} ? {one} : ratio);",
+                f"            value = {mid} + {half} * ratio;",
+                f"            out[{o}] = {self._clamped(o, 'value')};",
+            ]
+            return lines + end
+        if method == "bisector":
+            lines += [
+                f"            {T} area = {zero}, sum = {zero}, middle;",
+                "            (void)ratio;",
+                f"            for (g = 0; g < {G}; ++g) {{",
+                "                sum += agg[g] * inv;",
+                "            }",
+                f"            middle = {self.lit(0.5)} * sum;",
+                f"            for (g = 0; g < {G} - 1; ++g) {{",
+                "                area += agg[g] * inv;",
+                "                if (area >= middle) {",
+                "                    break;",
+                "                }",
+                "            }",
+                f"            out[{o}] = {zt}[g];",
+            ]
+            return lines + end
+        lines += [
+            "            (void)inv;",
+            f"            const {T} cut = peak * {self.lit(PEAK_SLACK)};",
         ]
         if method == "mom":
             lines += [
-                f"        {{ {T} sum = {self.lit(0)}; int count = 0;",
-                f"        for (g = 0; g < {G}; ++g) {{",
-                "            if (agg[g] >= cut) {",
-                f"                sum += {zt}[g];",
-                "                ++count;",
+                f"            {T} sum = {zero}, value; int count = 0;",
+                f"            for (g = 0; g < {G}; ++g) {{",
+                "                if (agg[g] >= cut) {",
+                f"                    sum += {ut}[g];",
+                "                    ++count;",
+                "                }",
                 "            }",
-                "        }",
-                f"        out[{o}] = peak <= {empty} ? {default} : "
-                f"sum / ({T})(count > 0 ? count : 1); }} }}",
+                f"            ratio = sum / ({T})(count > 0 ? count : 1);",
+                f"            ratio = ratio < -{one} ? -{one} : "
+                f"(ratio > {one} ? {one} : ratio);",
+                f"            value = {mid} + {half} * ratio;",
+                f"            out[{o}] = {self._clamped(o, 'value')};",
             ]
         elif method == "leftmost_maximum":
             lines += [
-                f"        for (g = 0; g < {G} - 1 && !(agg[g] >= cut); ++g) {{",
-                "        }",
-                f"        out[{o}] = peak <= {empty} ? {default} : {zt}[g]; }}",
+                "            (void)ratio;",
+                f"            for (g = 0; g < {G} - 1 && !(agg[g] >= cut); ++g) {{",
+                "            }",
+                f"            out[{o}] = {zt}[g];",
             ]
         elif method == "rightmost_maximum":
             lines += [
-                f"        for (g = {G} - 1; g > 0 && !(agg[g] >= cut); --g) {{",
-                "        }",
-                f"        out[{o}] = peak <= {empty} ? {default} : {zt}[g]; }}",
+                "            (void)ratio;",
+                f"            for (g = {G} - 1; g > 0 && !(agg[g] >= cut); --g) {{",
+                "            }",
+                f"            out[{o}] = {zt}[g];",
             ]
         else:  # som, lom: the maximum point of smallest / largest |z|, ties lower
             better = "<" if method == "som" else ">"
             lines += [
-                "        { int best = -1; T size = 0, best_size = 0;".replace("T", T),
-                f"        for (g = 0; g < {G}; ++g) {{",
-                "            if (agg[g] >= cut) {",
-                f"                size = {zt}[g] < 0 ? -{zt}[g] : {zt}[g];",
-                f"                if (best < 0 || size {better} best_size) {{",
-                "                    best = g;",
-                "                    best_size = size;",
+                f"            int best = -1; {T} size = {zero}, best_size = {zero};",
+                "            (void)ratio;",
+                f"            for (g = 0; g < {G}; ++g) {{",
+                "                if (agg[g] >= cut) {",
+                f"                    size = {zt}[g] < {zero} ? -{zt}[g] : {zt}[g];",
+                f"                    if (best < 0 || size {better} best_size) {{",
+                "                        best = g;",
+                "                        best_size = size;",
+                "                    }",
                 "                }",
                 "            }",
-                "        }",
-                f"        out[{o}] = peak <= {empty} || best < 0 ? {default} : "
-                f"{zt}[best]; }} }}",
+                f"            out[{o}] = best < 0 ? {default} : {zt}[best];",
             ]
-        return lines
+        return lines + end
 
     def _sugeno_output(self, o: int) -> list[str]:
         T, s = self.t.name, self.s
         v = s.outputs[o]
         block = values(self.p.outputs[v.name], self.t.np)
         lines, plan = self._activations(o)
-        lines.append(f"        {T} num = {self.lit(0)}, den = {self.lit(0)};")
+        n = len(plan)
+        zero, one, tiny = self.lit(0), self.lit(1), self._tiny()
+        big = self.lit(np.finfo(self.t.np).max)
+        # Each consequent: an overflow takes the largest finite value of its sign,
+        # an undefined one (inf - inf) counts as 0.
+        lines.append(f"        {T} value[{n}];")
         for p, (k, _) in enumerate(plan):
             t = v.terms[k]
             c = block[t.name]
             if t.shape == "constant":
-                value = self.lit(c[0])
+                expr = self.lit(c[0])
             else:
                 terms = [f"{self.lit(c[i])} * xs[{i}]" for i in range(len(s.inputs))]
-                value = f"({' + '.join(terms)}) + {self.lit(c[-1])}"
-            lines += [
-                f"        num += act[{p}] * ({value}); /* {names.comment(t.label)} */",
-                f"        den += act[{p}];",
-            ]
-        default, empty = self.lit(s.default_values()[o]), self.lit(dz.EMPTY)
+                expr = f"({' + '.join(terms)}) + {self.lit(c[-1])}"
+            lines.append(f"        value[{p}] = {expr}; /* {names.comment(t.label)} */")
+        lines += [
+            f"        {T} peak = {zero}, total = {zero}, scale = {zero}, inv, size;",
+            f"        {T} num = {zero}, den = {zero};",
+            "        int p;",
+            f"        for (p = 0; p < {n}; ++p) {{",
+            f"            value[p] = value[p] != value[p] ? {zero} : (value[p] > {big} "
+            f"? {big} : (value[p] < -{big} ? -{big} : value[p]));",
+            f"            size = value[p] < {zero} ? -value[p] : value[p];",
+            "            scale = size > scale ? size : scale;",
+            "            total += act[p];",
+            "            peak = act[p] > peak ? act[p] : peak;",
+            "        }",
+            f"        scale = scale >= {tiny} ? scale : {one};",
+            f"        inv = peak >= {tiny} ? {one} / peak : {one};",
+        ]
+        default = self.lit(s.default_values()[o])
         if s.defuzzifier == "weighted_average":
-            lines.append(f"        out[{o}] = den <= {empty} ? {default} : num / den;")
+            lines += [
+                f"        for (p = 0; p < {n}; ++p) {{",
+                "            num += (act[p] * inv) * (value[p] / scale);",
+                "            den += act[p] * inv;",
+                "        }",
+                f"        if (!(total >= {tiny})) {{",
+                f"            out[{o}] = {default};",
+                "        } else {",
+                f"            {T} ratio = num / den;",
+                f"            ratio = ratio < -{one} ? -{one} : "
+                f"(ratio > {one} ? {one} : ratio);",
+                f"            out[{o}] = scale * ratio;",
+                "        }",
+            ]
         else:
-            lines.append(f"        out[{o}] = den <= {empty} ? {default} : num;")
+            lines += [
+                "        (void)inv;",
+                "        (void)den;",
+                f"        for (p = 0; p < {n}; ++p) {{",
+                "            num += act[p] * (value[p] / scale);",
+                "        }",
+                "        num = scale * num;",
+                f"        out[{o}] = !(total >= {tiny}) ? {default} : (num > {big} ? "
+                f"{big} : (num < -{big} ? -{big} : num));",
+            ]
         return lines
 
 
@@ -238,8 +330,9 @@ def _sample(shape, z, params):
 
 
 def sample_output_sets(system, params, ctype: CType):
-    """Per Mamdani output: its grid and the sets its rules conclude, sampled by
-    fuzzyjax in the export's precision."""
+    """Per Mamdani output: its grid, the sets its rules conclude, sampled by fuzzyjax
+    in the export's precision, and the samples relative to the grid's range (as the
+    centroid and the mean of maximum take them)."""
     # The grids as fj.evaluate computes them inside its compiled program (which may
     # round differently from an eager ``fuzzyjax.defuzzify.grid``).
     x = np.zeros((1, len(system.inputs)), ctype.np)
@@ -255,5 +348,11 @@ def sample_output_sets(system, params, ctype: CType):
             ).astype(ctype.np)
             for k in used
         }
-        result.append((z, sets))
+        result.append((z, sets, np.asarray(_relative(z), ctype.np)))
     return result
+
+
+@jax.jit
+def _relative(z):
+    mid, half = dz._span(z)
+    return bounded_ratio(z - mid, half)

@@ -16,7 +16,7 @@ import re
 
 import numpy as np
 
-from ..membership import MAX_EXPONENT
+from ..membership import _GAUSSIAN_REACH, _MAX_BELL_POWER, MAX_EXPONENT
 
 # Helper functions of the generated code, emitted only when used. ``T`` and ``L(v)``
 # are replaced by the C type and by the literal of ``v`` in that type; ``EXP``,
@@ -27,9 +27,15 @@ HELPERS = {
 {
     return x < TMIN && x > -TMIN ? L(0) : x;
 }""",
-    "clamp01": """static T fj_clamp01(T v)
+    # _unit: clip(d / width, 0, 1), exactly 1 from d == width on (inv = 1 / width)
+    # ... and flushes a subnormal result of a product to 0 (flush-to-zero)
+    "flush": """static T fj_flush(T x)
 {
-    return v < L(0) ? L(0) : (v > L(1) ? L(1) : v);
+    return x < TMIN && x > -TMIN ? L(0) : x;
+}""",
+    "unit": """static T fj_unit(T d, T width, T inv)
+{
+    return d >= width ? L(1) : (d > L(0) ? d * inv : L(0));
 }""",
     "min": """static T fj_min(T a, T b)
 {
@@ -43,31 +49,43 @@ HELPERS = {
 {
     return v < L(0) ? -v : v;
 }""",
-    "gauss": """static T fj_gauss(T t)
+    # gaussian: 0 from |d| = REACH sigma on (reach = REACH sigma, inv = 1 / sigma)
+    "gauss": """static T fj_gauss(T d, T reach, T inv)
 {
-    T q;
-    t = t < L(-1000) ? L(-1000) : (t > L(1000) ? L(1000) : t);
-    q = L(0.5) * (t * t);
-    return q >= L(MAXEXP) ? L(0) : EXP(-q);
+    T t;
+    if (!(fj_abs(d) < reach)) {
+        return L(0);
+    }
+    t = L(REACH) * ((d * L(INVREACH)) * inv);
+    return EXP(L(-0.5) * (t * t));
 }""",
-    "bell": """static T fj_bell(T t, T two_b)
+    # bell: log|t| = log|x - c| - log|a| (log_a), exponent 2 b log|t|
+    "bell": """static T fj_bell(T d, T log_a, T two_b)
 {
     T e;
-    if (!(t > L(0))) {
+    if (!(d > L(0))) {
         return L(1);
     }
-    if (t > TMAX) {
-        t = TMAX;
+    if (d > TMAX) {
+        d = TMAX;
     }
-    e = two_b * LOG(t);
+    e = two_b * (LOG(d) - log_a);
     if (e >= L(MAXEXP)) {
         return L(0);
     }
     e = e < L(-MAXEXP) ? L(-MAXEXP) : e;
     return L(1) / (L(1) + EXP(e));
 }""",
-    "sigmoid": """static T fj_sigmoid(T z)
+    # sigmoid of slope * d; an infinite d gives the limit (0.5 for a zero slope)
+    "sigmoid": """static T fj_sigmoid(T slope, T d)
 {
+    T z;
+    if (d > TMAX || d < -TMAX) {
+        z = slope == L(0) ? L(0) : ((slope > L(0)) == (d > L(0)) ? L(MAXEXP)
+                                                                    : L(-MAXEXP));
+    } else {
+        z = slope * d;
+    }
     if (z <= L(-MAXEXP)) {
         return L(0);
     }
@@ -84,6 +102,8 @@ HELPERS = {
 }
 # Helpers that call the C library, and which function.
 LIBM = {"gauss": "EXP", "bell": "LOG", "sigmoid": "EXP"}
+# Helpers that call other helpers.
+NEEDS = {"gauss": ("abs",)}
 
 
 class CType:
@@ -119,6 +139,8 @@ class CType:
     def expand(self, code: str) -> str:
         """A helper's template in this type (see ``HELPERS``)."""
         code = code.replace("MAXEXP", repr(float(MAX_EXPONENT)))
+        code = code.replace("INVREACH", repr(1.0 / _GAUSSIAN_REACH))
+        code = code.replace("REACH", repr(_GAUSSIAN_REACH))
         code = code.replace("TMAX", "FLT_MAX" if self.name == "float" else "DBL_MAX")
         code = code.replace("TMIN", "FLT_MIN" if self.name == "float" else "DBL_MIN")
         code = re.sub(
@@ -138,6 +160,7 @@ class TermWriter:
 
     def _use(self, helper: str) -> str:
         self.helpers.add(helper)
+        self.helpers.update(NEEDS.get(helper, ()))
         if helper in LIBM:
             self.libm.add(LIBM[helper])
         return f"fj_{helper}"
@@ -149,17 +172,35 @@ class TermWriter:
     def lit(self, v) -> str:
         return self.t.literal(v)
 
+    def min_width(self):
+        """``fuzzyjax.membership.min_width`` in the export's precision."""
+        return self.t.value(float(np.finfo(self.t.np).tiny) ** 0.5)
+
+    def _spread(self, width):
+        """``(|width|, whether it is wider than min_width)``, as ``_spread``."""
+        span = np.abs(self.t.value(width))
+        return span, bool(span > self.min_width())
+
     # ------------------------------------------------------------ piecewise linear
+    def _flank(self, d: str, width) -> str:
+        """``_unit(d, width)``: 0 up to ``d == 0``, exactly 1 from ``d == width``."""
+        inv = self.t.value(1) / width
+        return f"{self._use('unit')}({d}, {self.lit(width)}, {self.lit(inv)})"
+
+    def _sloped(self, a, b):
+        """``b - a`` where ``_flank`` takes it as a slope, else None (a step)."""
+        with np.errstate(all="ignore"):
+            width = b - a
+        return width if np.isfinite(width) and width > self.min_width() else None
+
     def rise(self, x, a, b) -> str:
         """``_rise``: 0 below ``a``, 1 from ``b``, linear between (or open, a step)."""
         a, b = self.t.value(a), self.t.value(b)
         if np.isneginf(a):
             return self.lit(1)
-        with np.errstate(all="ignore"):
-            width = b - a
-        if width > 0 and np.isfinite(width):
-            inv = self.t.value(1) / width
-            return f"{self._use('clamp01')}(({x} - {self.lit(a)}) * {self.lit(inv)})"
+        width = self._sloped(a, b)
+        if width is not None:
+            return self._flank(f"({x} - {self.lit(a)})", width)
         return f"({x} >= {self.lit(b)} ? {self.lit(1)} : {self.lit(0)})"
 
     def fall(self, x, c, d) -> str:
@@ -167,11 +208,9 @@ class TermWriter:
         c, d = self.t.value(c), self.t.value(d)
         if np.isposinf(d):
             return self.lit(1)
-        with np.errstate(all="ignore"):
-            width = d - c
-        if width > 0 and np.isfinite(width):
-            inv = self.t.value(1) / width
-            return f"{self._use('clamp01')}(({self.lit(d)} - {x}) * {self.lit(inv)})"
+        width = self._sloped(c, d)
+        if width is not None:
+            return self._flank(f"({self.lit(d)} - {x})", width)
         return f"({x} <= {self.lit(c)} ? {self.lit(1)} : {self.lit(0)})"
 
     def _min(self, a, b) -> str:
@@ -186,29 +225,41 @@ class TermWriter:
         a, b = self.t.value(a), self.t.value(b)
         if np.isposinf(b) if mirrored else np.isneginf(a):
             return self.lit(1)
-        with np.errstate(all="ignore"):
-            width = b - a
-        if width > 0 and np.isfinite(width):
-            t = (
-                f"({self.lit(b)} - {x}) / {self.lit(width)}"
-                if mirrored
-                else f"({x} - {self.lit(a)}) / {self.lit(width)}"
-            )
-            return f"{self._use('spline')}({t})"
+        width = self._sloped(a, b)
+        if width is not None:
+            d = f"({self.lit(b)} - {x})" if mirrored else f"({x} - {self.lit(a)})"
+            return f"{self._use('spline')}({self._flank(d, width)})"
         if mirrored:
             return f"({x} <= {self.lit(a)} ? {self.lit(1)} : {self.lit(0)})"
         return f"({x} >= {self.lit(b)} ? {self.lit(1)} : {self.lit(0)})"
 
     # ------------------------------------------------------------ smooth shapes
+    def _spike(self, x, center) -> str:
+        return f"({x} == {self.lit(center)} ? {self.lit(1)} : {self.lit(0)})"
+
     def gaussian(self, x, mean, sigma) -> str:
-        spread = np.abs(self.t.value(sigma))
-        if not spread > 0:
-            return f"({x} == {self.lit(mean)} ? {self.lit(1)} : {self.lit(0)})"
+        spread, positive = self._spread(sigma)
+        if not positive:
+            return self._spike(x, mean)
+        reach = self.t.value(_GAUSSIAN_REACH) * spread
         inv = self.t.value(1) / spread
-        return f"{self._use('gauss')}(({x} - {self.lit(mean)}) * {self.lit(inv)})"
+        return (
+            f"{self._use('gauss')}(({x} - {self.lit(mean)}), {self.lit(reach)}, "
+            f"{self.lit(inv)})"
+        )
+
+    def bell(self, x, a, b, c) -> str:
+        width, positive = self._spread(a)
+        if not positive:
+            return self._spike(x, c)
+        log_a = np.log(width)
+        power = np.clip(b, -_MAX_BELL_POWER, _MAX_BELL_POWER).astype(self.t.np)
+        d = f"{self._use('abs')}({x} - {self.lit(c)})"
+        two_b = self.lit(self.t.value(2) * power)
+        return f"{self._use('bell')}({d}, {self.lit(log_a)}, {two_b})"
 
     def sigmoid(self, x, slope, center) -> str:
-        return f"{self._use('sigmoid')}({self.lit(slope)} * ({x} - {self.lit(center)}))"
+        return f"{self._use('sigmoid')}({self.lit(slope)}, ({x} - {self.lit(center)}))"
 
     def expression(self, shape: str, params, x: str) -> str:
         """The degree of ``x`` in a term of ``shape`` with ``params``, as C."""
@@ -220,12 +271,7 @@ class TermWriter:
         if shape == "gaussian":
             return self.gaussian(x, p[0], p[1])
         if shape == "bell":
-            width = np.abs(p[0])
-            if not width > 0:
-                return f"({x} == {self.lit(p[2])} ? {self.lit(1)} : {self.lit(0)})"
-            inv = self.t.value(1) / width
-            t = f"{self._use('abs')}(({x} - {self.lit(p[2])}) * {self.lit(inv)})"
-            return f"{self._use('bell')}({t}, {self.lit(self.t.value(2) * p[1])})"
+            return self.bell(x, p[0], p[1], p[2])
         if shape == "sigmoid":
             return self.sigmoid(x, p[0], p[1])
         if shape == "gaussian2":
@@ -264,14 +310,7 @@ class TermWriter:
         if shape == "cosine":
             return self._cosine(x, p[0], p[1])
         if shape == "spike":
-            span = np.abs(p[1])
-            if not span > 0:
-                tail = self.lit(np.exp(self.t.value(-MAX_EXPONENT)))
-                return f"({x} == {self.lit(p[0])} ? {self.lit(1)} : {tail})"
-            t = f"({self.lit(10)} * ({x} - {self.lit(p[0])})) / {self.lit(span)}"
-            t = f"{self._use('abs')}({t})"
-            bound = self.lit(MAX_EXPONENT)
-            return f"{self._exp()}(-({t} > {bound} ? {bound} : {t}))"
+            return self._spike_shape(x, p[0], p[1])
         if shape == "concave":
             return self._concave(x, p[0], p[1])
         raise ValueError(
@@ -280,16 +319,33 @@ class TermWriter:
         )
 
     def _cosine(self, x, center, width) -> str:
-        span = np.abs(width)
-        if not span > 0:
-            return f"({x} == {self.lit(center)} ? {self.lit(1)} : {self.lit(0)})"
+        span, positive = self._spread(width)
+        if not positive:
+            return self._spike(x, center)
         self.libm.add("COS")
-        t = f"(({x} - {self.lit(center)}) / {self.lit(span)})"
-        two_pi = self.lit(2.0 * math.pi)
+        d = f"({x} - {self.lit(center)})"
+        inv = self.t.value(1) / span
         half = self.lit(0.5)
+        bound = self.lit(self.t.value(0.5) * span)
+        two_pi = self.lit(2.0 * math.pi)
         return (
-            f"({self._use('abs')}{t} <= {half} ? {half} * ({self.lit(1)} + "
-            f"{self.t.function('cos')}({two_pi} * {t})) : {self.lit(0)})"
+            f"({self._use('abs')}{d} <= {bound} ? {half} * ({self.lit(1)} + "
+            f"{self.t.function('cos')}({two_pi} * ({d} * {self.lit(inv)}))) : "
+            f"{self.lit(0)})"
+        )
+
+    def _spike_shape(self, x, center, width) -> str:
+        span, positive = self._spread(width)
+        if not positive:
+            return self._spike(x, center)
+        d = f"({x} - {self.lit(center)})"
+        reach = self.t.value(MAX_EXPONENT / 10.0) * span
+        inv = self.t.value(1) / span
+        scaled = f"({d} * {self.lit(10.0 / MAX_EXPONENT)})"
+        t = f"{self._use('abs')}({scaled} * {self.lit(inv)})"
+        return (
+            f"({self._use('abs')}{d} < {self.lit(reach)} ? "
+            f"{self._exp()}({self.lit(-MAX_EXPONENT)} * {t}) : {self.lit(0)})"
         )
 
     def _concave(self, x, inflection, end) -> str:

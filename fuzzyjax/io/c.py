@@ -15,8 +15,14 @@ bells, ``cos`` for cosines), compiles cleanly with ``-Wall -Wextra -Werror -std=
 instead of ``float``.
 
 It computes what ``fj.evaluate`` computes, in the same order of operations: the
-output sets sampled on fuzzyjax's grid, inputs off the universe evaluated as they are,
-NaN inputs matching no term (see the header's comment). Names that are not C
+output sets sampled on fuzzyjax's grid, inputs off the universe evaluated as they are
+(infinite ones take each membership function's limit), a set or rule base empty only
+where its total is below the type's smallest normal number, the centroid relative to
+the grid and clamped to it, overflowing Sugeno consequents at the largest finite
+value. A NaN input has degree 0 in every term, and so does its negation (``not``
+gives 0, not 1): a rule that ANDs it does not fire, and with OR (``max`` or
+``probor``, whose neutral element is 0) its other clauses decide, as in
+``fj.evaluate``; the header says so too. Names that are not C
 identifiers are mangled as ``fuzzyjax.io._c_names`` describes. A system with a
 feature this module does not know (a membership shape, operator, defuzzifier or
 setting) is refused with a ``ValueError`` naming it, and nothing is written.
@@ -35,6 +41,7 @@ from typing import NamedTuple
 import jax
 import numpy as np
 
+from ..inference import check_universes
 from ..rules import Rule
 from ..system import FuzzySystem, Params
 from ..variable import Term, Variable
@@ -218,6 +225,7 @@ def dumps_c(
     check_exportable(system)
     system.check_params(params)
     _check_values(system, params)
+    check_universes(system, ctype.np)
     prefix = _c_names.identifier(system.name if name is None else name)
     with jax.enable_x64(dtype == "double"):
         sampled = (
