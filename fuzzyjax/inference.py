@@ -37,7 +37,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from . import closed_form, firing
+from . import closed_form, firing, log_firing
 from . import defuzzify as dz
 from . import operators as op
 from .system import FuzzySystem, Params
@@ -189,7 +189,12 @@ def _grid_output(system: FuzzySystem, params: Params, activation, *, o: int, dty
 
 
 def _evaluate_rows(system: FuzzySystem, params: Params, x, closed: bool = True):
-    acts = firing.activations(system, params.inputs, params.rule_weights, x)
+    fire = (
+        log_firing.relative_activations
+        if log_firing.applies(system)
+        else firing.activations
+    )
+    acts = fire(system, params.inputs, params.rule_weights, x)
     outputs = []
     for o in range(len(system.outputs)):
         if system.kind == "sugeno":

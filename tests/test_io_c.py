@@ -27,6 +27,7 @@ import numpy as np
 import pytest
 from _c_build import build, c_compilers, compilers, flags
 from test_io_fis import FUZZYLITE_ONLY_SHAPES, MATLAB_SHAPES, random_system
+from test_log_firing import anfis
 from test_oracles import random_spec, to_fuzzyjax
 from test_properties import mixed_system
 
@@ -91,6 +92,9 @@ def _systems():
         cases[f"mamdani{seed}-{defuzzifier}"] = system
     for seed in range(3):
         cases[f"oracle{seed}"] = to_fuzzyjax(random_spec(seed))
+    # product AND over many inputs: the strengths underflow, the log path decides
+    cases["anfis-sugeno"] = anfis("sugeno", n=12)
+    cases["anfis-mamdani"] = anfis("mamdani", n=12, n_rules=4, seed=3)
     cases.update(_examples())
     return cases
 
@@ -109,6 +113,7 @@ DOUBLE_NAMES = [
     "mamdani6-rightmost_maximum",
     "sugeno0",
     "oracle1",
+    "anfis-sugeno",
     "fll:mamdani/SimpleDimmer",
 ]
 

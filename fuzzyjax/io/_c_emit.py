@@ -9,13 +9,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import firing
+from .. import firing, log_firing
 from . import _c_names as names
+from ._c_log_firing import LogFiringWriter
 from ._c_outputs import OutputWriter, values
 from ._c_terms import CType, TermWriter, helper_code
 
 
-class Writer(OutputWriter):
+class Writer(OutputWriter, LogFiringWriter):
     """Builds the header and the source of one system."""
 
     def __init__(self, system, params, prefix, ctype: CType, units, sampled_sets):
@@ -181,6 +182,11 @@ class Writer(OutputWriter):
             "{",
             f"    {T} strength[{P}_N_RULES];",
         ]
+        if log_firing.applies(s):
+            lines += [
+                f"    {T} logs[{P}_N_RULES], rel[{P}_N_RULES];",
+                f"    int fired[{P}_N_RULES];",
+            ]
         linear = s.kind == "sugeno" and any(
             v.terms[k].shape == "linear"
             for o, v in enumerate(s.outputs)
@@ -200,6 +206,8 @@ class Writer(OutputWriter):
                 "    }",
             ]
         lines.append(f"    {P}_firing_strengths(in, strength);")
+        if log_firing.applies(s):
+            lines.append(f"    {P}_log_strengths(in, strength, logs, fired);")
         for o, v in enumerate(s.outputs):
             lines.append(f"    {{ /* {names.comment(v.name)} */")
             if not firing.items(s, o):  # no rule concludes on it
@@ -216,6 +224,8 @@ class Writer(OutputWriter):
     def source(self, header_name: str) -> str:
         firing_fn = self.firing_function()
         evaluate_fn = self.evaluate_function()
+        if log_firing.applies(self.s):
+            evaluate_fn = self.log_function() + "\n\n" + evaluate_fn
         helpers = self.terms.helpers | {"input"}
         if "fj_flush(" in firing_fn + evaluate_fn:
             helpers.add("flush")

@@ -14,7 +14,7 @@ import jax
 import numpy as np
 
 from .. import defuzzify as dz
-from .. import firing
+from .. import firing, log_firing
 from ..inference import aggregated_output
 from ..membership import bounded_ratio, membership
 from . import _c_names as names
@@ -92,7 +92,10 @@ class OutputWriter:
         P, T, s = self.prefix, self.t.name, self.s
         z, sets, _ = self.sampled[o]
         G = len(z)
-        lines, plan = self._activations(o)
+        if log_firing.applies(s):
+            lines, plan = self.relative_lines(o), firing.items(s, o)
+        else:
+            lines, plan = self._activations(o)
         row = {k: n for n, k in enumerate(sets)}
         support = {}
         for k, mu in sets.items():
@@ -257,7 +260,10 @@ class OutputWriter:
         T, s = self.t.name, self.s
         v = s.outputs[o]
         block = values(self.p.outputs[v.name], self.t.np)
-        lines, plan = self._activations(o)
+        if log_firing.applies(s):
+            lines, plan = self.relative_lines(o), firing.items(s, o)
+        else:
+            lines, plan = self._activations(o)
         n = len(plan)
         zero, one, tiny = self.lit(0), self.lit(1), self._tiny()
         big = self.lit(np.finfo(self.t.np).max)

@@ -1,0 +1,96 @@
+"""Product-AND firing in log space in C, as ``fuzzyjax.log_firing`` computes it.
+
+Where ``log_firing.applies`` holds, each output takes its activations from the sums
+of the logs of the clauses' degrees (``NAME_log_strengths``), relative to the largest
+of its rules', as ``fj.evaluate`` does.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import firing
+from . import _c_names as names
+
+
+class LogFiringWriter:
+    """Mixin of ``_c_emit.Writer`` (which sets ``s``, ``p``, ``prefix``, ``t``,
+    ``terms``, ``lit`` and ``_fuzzify``)."""
+
+    def _log(self, v: str) -> str:
+        self.terms.libm.add("LOG")
+        return f"{self.t.function('log')}({v})"
+
+    def _exp(self, v: str) -> str:
+        self.terms.libm.add("EXP")
+        return f"{self.t.function('exp')}({v})"
+
+    def log_function(self) -> str:
+        """``NAME_log_strengths``: each rule's log strength and whether it fires."""
+        P, T, s, tables = self.prefix, self.t.name, self.s, self.s.tables
+        zero, one = self.lit(0), self.lit(1)
+        used = [i for i in range(len(s.inputs)) if (tables.antecedent[:, i] >= 0).any()]
+        and_rules = ~tables.is_or
+        lines = [
+            f"static void {P}_log_strengths(const {T} in[{P}_N_INPUTS],",
+            f"    const {T} strength[{P}_N_RULES], {T} logs[{P}_N_RULES],",
+            f"    int fired[{P}_N_RULES])",
+            "{",
+            *([f"    {T} c;"] if (tables.antecedent[and_rules] >= 0).any() else []),
+            *self._fuzzify(every_missing=True),
+            *(f"    (void)mu{i};\n    (void)missing{i};" for i in used),
+            "    (void)strength;",
+        ]
+        weights = np.clip(np.asarray(self.p.rule_weights, self.t.np), 0, 1)
+        for r, rule in enumerate(s.rules):
+            lines.append(f"    /* {r + 1}. {names.comment(rule)} */")
+            if tables.is_or[r]:
+                lines += [
+                    f"    fired[{r}] = strength[{r}] > {zero};",
+                    f"    logs[{r}] = fired[{r}] ? {self._log(f'strength[{r}]')} : "
+                    f"{zero};",
+                ]
+                continue
+            lines += [f"    logs[{r}] = {zero};", f"    fired[{r}] = 1;"]
+            for i, k in enumerate(tables.antecedent[r]):
+                if k < 0:
+                    continue
+                m = f"mu{i}[{k}]"
+                lines += [
+                    f"    c = {f'{one} - {m}' if tables.negated[r, i] else m};",
+                    f"    fired[{r}] = fired[{r}] && !missing{i} && c > {zero};",
+                    f"    logs[{r}] += c > {zero} ? {self._log('c')} : {zero};",
+                ]
+            if weights[r] > 0:
+                lines.append(f"    logs[{r}] += {self.lit(np.log(weights[r]))};")
+            else:
+                lines.append(f"    fired[{r}] = 0;")
+        lines.append("}")
+        return "\n".join(lines)
+
+    def relative_lines(self, o: int) -> list[str]:
+        """Output ``o``'s activations from the log strengths, relative to the
+        largest of its rules'."""
+        T = self.t.name
+        plan = firing.items(self.s, o)
+        rules = sorted({r for _, members in plan for r in members})
+        listed = ", ".join(str(r) for r in rules)
+        lines = [
+            f"        {{ static const int rule[{len(rules)}] = {{{listed}}};",
+            f"        {T} peak = {self.lit(0)};",
+            "        int any = 0, j;",
+            f"        for (j = 0; j < {len(rules)}; ++j) {{",
+            "            const int r = rule[j];",
+            "            if (fired[r] && (!any || logs[r] > peak)) {",
+            "                peak = logs[r];",
+            "                any = 1;",
+            "            }",
+            "        }",
+            f"        for (j = 0; j < {len(rules)}; ++j) {{",
+            "            const int r = rule[j];",
+            f"            rel[r] = fired[r] ? {self._exp('logs[r] - peak')} : "
+            f"{self.lit(0)};",
+            "        } }",
+        ]
+        body, _ = self._activations(o, "rel")
+        return lines + body
