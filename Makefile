@@ -5,7 +5,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: test reproduce lint benchmark robot-example clean
+.PHONY: test test-min reproduce lint benchmark robot-example clean
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -17,6 +17,18 @@ test: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 	$(PY) -m pytest -q
+
+# The suite on the oldest versions pyproject.toml allows (its ">=" floors, pinned),
+# in a virtual environment of its own; not part of `make test`.
+VENV_MIN ?= .venv-min
+FLOORS = $(shell $(PYTHON) -c "import tomllib; d = tomllib.load(open('pyproject.toml', 'rb')); print(' '.join(r.replace('>=', '==') for r in d['project']['dependencies']))")
+
+test-min:
+	test -x $(VENV_MIN)/bin/python || $(PYTHON) -m venv $(VENV_MIN)
+	$(VENV_MIN)/bin/python -m pip install -q --upgrade pip
+	$(VENV_MIN)/bin/python -m pip install -q -e ".[dev]" $(FLOORS)
+	$(VENV_MIN)/bin/python -m pip list 2>/dev/null | grep -iE "^(jax|jaxlib|numpy|optax|matplotlib|tqdm) "
+	$(VENV_MIN)/bin/python -m pytest -q
 
 reproduce: $(STAMP)
 	$(PY) -m tuning.reproduce --out results
@@ -34,4 +46,4 @@ robot-example: $(STAMP)
 	$(MAKE) -C examples/robot_controller run PYTHON=$(abspath $(PY))
 
 clean:
-	rm -rf $(VENV) .pytest_cache .hypothesis .ruff_cache *.egg-info
+	rm -rf $(VENV) $(VENV_MIN) .pytest_cache .hypothesis .ruff_cache *.egg-info

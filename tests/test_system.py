@@ -255,6 +255,8 @@ def test_paper_system_can_be_built_inside_jit():
 
     vector = jnp.asarray(presets.PUBLISHED_VECTOR)
     system, params = presets.paper_controller()
-    np.testing.assert_allclose(
-        published_speed(vector), fj.evaluate(system, params, jnp.array([30.0, 0.0]))
+    np.testing.assert_allclose(  # the two programs may round 1 ulp apart
+        published_speed(vector),
+        fj.evaluate(system, params, jnp.array([30.0, 0.0])),
+        rtol=1e-6,
     )
