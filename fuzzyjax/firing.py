@@ -27,24 +27,26 @@ import numpy as np
 
 from . import operators as op
 from .membership import membership
+from .norms import SNORMS, TNORMS
 from .system import FuzzySystem
 
 
 def sample_terms(variable, block: dict, values):
     """Degrees of ``values`` (shape ``(N,)``) in every term of ``variable``.
 
-    Terms of the same shape are evaluated together, their parameters stacked, so the
-    compiled program has one kernel per shape rather than one per term.
+    Terms of the same shape (and number of parameters: ``discrete`` terms may differ)
+    are evaluated together, their parameters stacked, so the compiled program has one
+    kernel per shape rather than one per term.
 
     Returns:
         ``(degrees, order)``: degrees of shape ``(N, n_terms)`` with the terms grouped
         by shape, and ``order``, the term index of each column (static).
     """
-    groups: dict[str, list[int]] = {}
+    groups: dict[tuple[str, int], list[int]] = {}
     for k, t in enumerate(variable.terms):
-        groups.setdefault(t.shape, []).append(k)
+        groups.setdefault((t.shape, len(t.parameters)), []).append(k)
     parts, order = [], []
-    for shape, members in groups.items():
+    for (shape, _), members in groups.items():
         stacked = jnp.stack([block[variable.terms[k].name] for k in members], axis=-1)
         parts.append(membership(shape, values[:, None], stacked))
         order += members
@@ -103,15 +105,21 @@ def clipped_weights(weights):
 
 
 def _and(system, a, b, minimum=jnp.minimum):
-    return minimum(a, b) if system.and_method == "min" else a * b
+    if system.and_method == "min":
+        return minimum(a, b)
+    return TNORMS[system.and_method](a, b)
 
 
 def _or(system, a, b, maximum=jnp.maximum):
-    return maximum(a, b) if system.or_method == "max" else a + b - a * b
+    if system.or_method == "max":
+        return maximum(a, b)
+    return SNORMS[system.or_method](a, b)
 
 
 def _combine(system, a, b, maximum=jnp.maximum):
-    return maximum(a, b) if system.aggregation == "max" else a + b
+    if system.aggregation == "max":
+        return maximum(a, b)
+    return SNORMS[system.aggregation](a, b)
 
 
 # ------------------------------------------------------------- column formulation

@@ -40,6 +40,7 @@ import numpy as np
 from . import closed_form, firing, log_firing
 from . import defuzzify as dz
 from . import operators as op
+from .norms import SNORMS, TNORMS
 from .system import FuzzySystem, Params
 
 # Rows per chunk for large batches: the (chunk, terms, grid) work stays in cache.
@@ -143,15 +144,16 @@ def aggregate_sets(system: FuzzySystem, activation, sets):
     agg = None
     for k in range(sets.shape[0]):
         a, mu = activation[:, k : k + 1], sets[k][None, :]
-        implied = op.select_min(a, mu) if system.implication == "min" else a * mu
+        if system.implication == "min":
+            implied = op.select_min(a, mu)
+        else:
+            implied = TNORMS[system.implication](a, mu)
         if agg is None:
             agg = implied
         elif system.aggregation == "max":
             agg = op.select_max(agg, implied)
-        elif system.aggregation == "sum":
-            agg = agg + implied
         else:
-            agg = agg + implied - agg * implied
+            agg = SNORMS[system.aggregation](agg, implied)
     return agg
 
 

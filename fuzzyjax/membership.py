@@ -46,6 +46,10 @@ spike              ``(center, width)``        ``exp(-|10 (x - center) / width|)`
 concave            ``(inflection, end)``      ``(e - i) / (2 e - i - x)`` below
                                               ``end``, 1 from it; mirrored when
                                               ``inflection > end`` (fuzzylite)
+discrete           ``(x1, y1, ..., xn, yn)``  linear between the points (``x``
+                                              non-decreasing), ``y1`` below ``x1``,
+                                              ``yn`` above ``xn`` (fuzzylite
+                                              Discrete)
 constant           ``(c,)``                   Sugeno consequent ``c``
 linear             ``(k_1, ..., k_n, c)``     Sugeno consequent ``k . x + c``
 ================== ========================== ======================================
@@ -295,6 +299,9 @@ class Shape(NamedTuple):
     function: Callable
     parameters: tuple[str, ...]
     ordered: bool  # whether the parameters must be non-decreasing (piecewise-linear)
+    # Whether a term takes any positive multiple of ``parameters`` (``discrete``'s
+    # points); such a shape's function takes the parameter vector whole.
+    variadic: bool = False
 
 
 SHAPES: dict[str, Shape] = {
@@ -337,4 +344,28 @@ def membership(shape: str, x, params):
     """
     spec = SHAPES[shape]
     params = jnp.asarray(params)
+    if spec.variadic:
+        return spec.function(x, params)
     return spec.function(x, *(params[i] for i in range(len(spec.parameters))))
+
+
+def discrete(x, points):
+    """fuzzylite's Discrete: linear interpolation between the points ``(x_k, y_k)``
+    of ``points = (x1, y1, ..., xn, yn)`` (``x_k`` non-decreasing), ``y1`` up to
+    ``x1`` and ``yn`` from ``xn`` on; two points at one ``x`` make a step there.
+
+    Written as ``y1`` plus one rising flank per segment, scaled by the segment's
+    rise, so that every value and gradient is finite (a step has no slope).
+    """
+    xs, ys = points[0::2], points[1::2]  # the point index first (terms stacked last)
+    # Outside the points the value is constant: a finite stand-in for x there (an
+    # infinite one would give 0 * inf in the flanks' derivatives).
+    x = jnp.clip(x, xs[0] - 1.0, xs[-1] + 1.0)
+    value = jnp.zeros(jnp.broadcast_shapes(jnp.shape(x), ys[0].shape), ys.dtype)
+    value = value + ys[0]
+    for k in range(xs.shape[0] - 1):
+        value = value + (ys[k + 1] - ys[k]) * _rise(x, xs[k], xs[k + 1])
+    return value
+
+
+SHAPES["discrete"] = Shape(discrete, ("x", "y"), False, variadic=True)

@@ -62,7 +62,9 @@ class Term:
         if self.shape in SHAPES:
             spec = SHAPES[self.shape]
             expected = len(spec.parameters)
-            if len(self.parameters) != expected:
+            if spec.variadic:
+                self._check_points(expected)
+            elif len(self.parameters) != expected:
                 raise ValueError(
                     f"term {self.name!r}: a {self.shape} takes {expected} parameters "
                     f"{spec.parameters}, got {len(self.parameters)}"
@@ -95,6 +97,24 @@ class Term:
             known = ", ".join((*SHAPES, *SUGENO_SHAPES))
             raise ValueError(
                 f"term {self.name!r}: unknown shape {self.shape!r} (known: {known})"
+            )
+
+    def _check_points(self, width: int) -> None:
+        """A variadic shape (``discrete``): points of ``width`` numbers each, at
+        non-decreasing first coordinates."""
+        n = len(self.parameters)
+        if n == 0 or n % width:
+            raise ValueError(
+                f"term {self.name!r}: a {self.shape} takes points of {width} numbers "
+                f"each, got {n} numbers"
+            )
+        if not all(math.isfinite(p) for p in self.parameters):
+            raise ValueError(f"term {self.name!r}: {self.shape} points must be finite")
+        xs = self.parameters[::width]
+        if any(b < a for a, b in zip(xs, xs[1:], strict=False)):
+            raise ValueError(
+                f"term {self.name!r}: {self.shape} points must have non-decreasing "
+                f"x, got {xs}"
             )
 
 

@@ -185,9 +185,14 @@ def test_unknown_membership_function():
     assert "'wavymf' is not supported" in e.reason and "trimf" in e.reason
 
 
-def test_discrete_membership_function_is_refused():
+def test_discrete_membership_function():
+    """fuzzylite's discretemf: x y pairs, read as they are; an odd count is refused."""
     text = HAND_WRITTEN_MAMDANI.replace("'gaussmf',[1.5 5]", "'discretemf',[0 0 1 1]")
-    assert "'discretemf' is not supported" in error_of(text).reason
+    system, _ = fisio.loads(text)
+    terms = [t for v in system.inputs for t in v.terms if t.shape == "discrete"]
+    assert [t.parameters for t in terms] == [(0.0, 0.0, 1.0, 1.0)]
+    text = HAND_WRITTEN_MAMDANI.replace("'gaussmf',[1.5 5]", "'discretemf',[0 0 1]")
+    assert "x y pairs" in error_of(text).reason
 
 
 def test_rule_naming_a_missing_term():

@@ -313,6 +313,14 @@ class TermWriter:
             return self._spike_shape(x, p[0], p[1])
         if shape == "concave":
             return self._concave(x, p[0], p[1])
+        if shape == "discrete":  # y1 plus one scaled flank per segment, in order
+            xs, ys = p[0::2], p[1::2]
+            terms = [self.lit(ys[0])]
+            for k in range(len(xs) - 1):
+                with np.errstate(all="ignore"):
+                    step = ys[k + 1] - ys[k]
+                terms.append(f"{self.lit(step)} * {self.rise(x, xs[k], xs[k + 1])}")
+            return "(" + " + ".join(terms) + ")"
         raise ValueError(
             f"the C export does not know the membership shape {shape!r}; "
             "nothing was written"

@@ -11,7 +11,7 @@ class _MF:
     """A .fis membership-function type: our shape and the parameter permutation.
 
     ``order[i]`` is the .fis position of our parameter ``i`` (``None``: any count, as
-    for ``linear``).
+    for ``linear`` and ``discrete``'s x y pairs).
     """
 
     shape: str
@@ -38,13 +38,44 @@ _MFS: dict[str, _MF] = {
     "cosinemf": _MF("cosine", (0, 1), matlab=False),
     "spikemf": _MF("spike", (0, 1), matlab=False),
     "concavemf": _MF("concave", (0, 1), matlab=False),
+    "discretemf": _MF("discrete", None, matlab=False),
 }
 _SHAPE_TO_MF = {mf.shape: name for name, mf in _MFS.items()}
 
-_AND = {"min": "min", "prod": "product"}
-_OR = {"max": "max", "probor": "probor"}
-_IMP = {"min": "min", "prod": "product"}
-_AGG = {"max": "max", "sum": "sum", "probor": "probor"}
+# MATLAB's names, then fuzzylite's for the norms MATLAB lacks (as its FisExporter
+# writes them).
+_AND = {
+    "min": "min",
+    "prod": "product",
+    **{
+        n: n
+        for n in (
+            "bounded_difference",
+            "drastic_product",
+            "einstein_product",
+            "hamacher_product",
+            "nilpotent_minimum",
+        )
+    },
+}
+_OR = {
+    "max": "max",
+    "probor": "probor",
+    **{
+        n: n
+        for n in (
+            "bounded_sum",
+            "drastic_sum",
+            "einstein_sum",
+            "hamacher_sum",
+            "nilpotent_maximum",
+            "normalized_sum",
+        )
+    },
+    "sum": "sum",
+}
+_IMP = _AND
+_AGG = _OR
 _DEFUZZ = {
     "mamdani": {m: m for m in ("centroid", "bisector", "mom", "som", "lom")},
     "sugeno": {"wtaver": "weighted_average", "wtsum": "weighted_sum"},

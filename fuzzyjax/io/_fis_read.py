@@ -129,9 +129,13 @@ class _Reader(_Grammar):
             )
         params = self.numbers(text, line, f"MF{k} {name!r}")
         expected = n_inputs + 1 if mf.order is None else len(mf.order)
+        if mf.shape == "discrete":  # fuzzylite's x y pairs
+            expected = max(2, len(params) + len(params) % 2)
         if len(params) != expected:
             spec = (
-                "one coefficient per input, then a constant"
+                "x y pairs"
+                if mf.shape == "discrete"
+                else "one coefficient per input, then a constant"
                 if mf.order is None
                 else " ".join(SHAPES[mf.shape].parameters)
                 if mf.shape in SHAPES

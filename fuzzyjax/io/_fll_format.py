@@ -8,7 +8,8 @@ import re
 import unicodedata
 
 # fuzzylite term -> (our shape, order): order[i] is the FLL position of our
-# parameter i; None: any count (Linear).
+# parameter i; None: any count (Linear: one per input and a constant; Discrete:
+# x y pairs).
 _TERMS: dict[str, tuple[str, tuple[int, ...] | None]] = {
     "Triangle": ("triangle", (0, 1, 2)),
     "Trapezoid": ("trapezoid", (0, 1, 2, 3)),
@@ -26,14 +27,33 @@ _TERMS: dict[str, tuple[str, tuple[int, ...] | None]] = {
     "Cosine": ("cosine", (0, 1)),
     "Spike": ("spike", (0, 1)),
     "Concave": ("concave", (0, 1)),
+    "Discrete": ("discrete", None),
     "Constant": ("constant", (0,)),
     "Linear": ("linear", None),
 }
 _SHAPE_TO_TERM = {shape: name for name, (shape, _) in _TERMS.items()}
 
-_TNORMS = {"Minimum": "min", "AlgebraicProduct": "product"}
-_SNORMS = {"Maximum": "max", "AlgebraicSum": "probor"}
-_AGGREGATIONS = {"Maximum": "max", "AlgebraicSum": "probor", "UnboundedSum": "sum"}
+_TNORMS = {
+    "Minimum": "min",
+    "AlgebraicProduct": "product",
+    "BoundedDifference": "bounded_difference",
+    "DrasticProduct": "drastic_product",
+    "EinsteinProduct": "einstein_product",
+    "HamacherProduct": "hamacher_product",
+    "NilpotentMinimum": "nilpotent_minimum",
+}
+_SNORMS = {
+    "Maximum": "max",
+    "AlgebraicSum": "probor",
+    "BoundedSum": "bounded_sum",
+    "DrasticSum": "drastic_sum",
+    "EinsteinSum": "einstein_sum",
+    "HamacherSum": "hamacher_sum",
+    "NilpotentMaximum": "nilpotent_maximum",
+    "NormalizedSum": "normalized_sum",
+    "UnboundedSum": "sum",
+}
+_AGGREGATIONS = _SNORMS
 _INTEGRAL = {
     "Centroid": "centroid",
     "Bisector": "bisector",

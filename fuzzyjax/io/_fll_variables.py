@@ -97,6 +97,8 @@ class _Variables(_Grammar):
             )
         params = self.numbers(" ".join(words[2:]), line, f"term {name!r}")
         expected = n_inputs + 1 if order is None else len(order)
+        if shape == "discrete":  # x y pairs, then an optional height
+            expected = max(2, len(params) - len(params) % 2)
         if not sugeno_term and len(params) == expected + 1:
             height = params.pop()
             if height != 1.0:
@@ -105,7 +107,9 @@ class _Variables(_Grammar):
                 )
         if len(params) != expected:
             what = (
-                f"one coefficient per input ({n_inputs}), then a constant"
+                "x y pairs (at least one)"
+                if shape == "discrete"
+                else f"one coefficient per input ({n_inputs}), then a constant"
                 if order is None
                 else f"{expected} parameters"
             )

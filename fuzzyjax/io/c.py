@@ -88,6 +88,7 @@ INPUT_SHAPES = (
     "cosine",
     "spike",
     "concave",
+    "discrete",
 )
 # The fields of the structure this exporter reads; a field added later must keep its
 # default value (its feature unused) for the export to go ahead.

@@ -1,0 +1,267 @@
+"""fuzzylite's norms (fuzzyjax.norms) and Discrete terms, against pyfuzzylite as the
+oracle: each function of two degrees, whole engines that use them as AND, OR,
+implication and aggregation, gradients, and the C export's refusal."""
+
+from __future__ import annotations
+
+import fuzzylite as fl
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import fuzzyjax as fj
+from fuzzyjax.io import dumps_c
+from fuzzyjax.io import fll as fllio
+from fuzzyjax.io._fll_format import _SNORMS, _TNORMS
+from fuzzyjax.membership import discrete
+from fuzzyjax.norms import SNORMS, TNORMS
+
+NORMS = {**{n: TNORMS[n] for n in TNORMS}, **{n: SNORMS[n] for n in SNORMS}}
+FUZZYLITE = {ours: getattr(fl, theirs) for theirs, ours in _TNORMS.items()} | {
+    ours: getattr(fl, theirs) for theirs, ours in _SNORMS.items()
+}
+# Degrees at the corners and edges of [0, 1]^2, where the norms have their cases,
+# and random ones.
+EDGES = np.array([0.0, 1e-300, 1e-7, 0.25, 0.5, 0.75, 1 - 1e-7, 1.0])
+_rng = np.random.default_rng(0)
+A = np.concatenate([np.repeat(EDGES, len(EDGES)), _rng.uniform(0, 1, 200)])
+B = np.concatenate([np.tile(EDGES, len(EDGES)), _rng.uniform(0, 1, 200)])
+
+
+def test_every_norm_has_a_fuzzylite_name():
+    assert set(FUZZYLITE) == set(NORMS)
+    assert set(TNORMS) <= set(fj.operators.AND_METHODS)
+    assert set(SNORMS) == set(fj.operators.AGGREGATIONS)
+
+
+@pytest.mark.parametrize("name", sorted(NORMS))
+def test_norm_matches_fuzzylite(name):
+    theirs = FUZZYLITE[name]()
+    expected = np.array([theirs.compute(a, b) for a, b in zip(A, B, strict=True)])
+    with jax.enable_x64(True):
+        ours = np.asarray(NORMS[name](jnp.asarray(A), jnp.asarray(B)))
+    np.testing.assert_allclose(ours, expected, rtol=1e-12, atol=1e-15)
+    # and in float32, on the same points rounded
+    a32, b32 = np.float32(A), np.float32(B)
+    expected = np.array(
+        [theirs.compute(float(a), float(b)) for a, b in zip(a32, b32, strict=True)]
+    )
+    ours32 = np.asarray(NORMS[name](jnp.asarray(a32), jnp.asarray(b32)))
+    assert np.isfinite(ours32).all()
+    np.testing.assert_allclose(ours32, expected, atol=2e-6)
+
+
+@pytest.mark.parametrize("name", sorted(NORMS))
+def test_norm_is_commutative_with_its_neutral_element(name):
+    norm = NORMS[name]
+    a, b = jnp.asarray(A), jnp.asarray(B)
+    np.testing.assert_array_equal(norm(a, b), norm(b, a))
+    neutral = 1.0 if name in TNORMS else 0.0
+    np.testing.assert_allclose(
+        norm(a, jnp.full_like(a, neutral)), a, rtol=1e-6, atol=1e-7
+    )
+
+
+@pytest.mark.parametrize("name", sorted(NORMS))
+def test_norm_gradients_are_finite(name):
+    grad = jax.jit(jax.vmap(jax.grad(NORMS[name], argnums=(0, 1))))
+    for dtype in (jnp.float32, jnp.float64):
+        with jax.enable_x64(dtype == jnp.float64):
+            da, db = grad(jnp.asarray(A, dtype), jnp.asarray(B, dtype))
+            assert np.isfinite(np.asarray(da)).all()
+            assert np.isfinite(np.asarray(db)).all()
+            assert np.asarray(da).dtype == np.dtype(dtype)
+
+
+def random_discrete(rng, lo, hi):
+    """x y pairs with sorted x (sometimes a repeated x: a step) and y in [0, 1]."""
+    n = int(rng.integers(1, 7))
+    xs = np.sort(rng.uniform(lo, hi, n))
+    if n > 2 and rng.random() < 0.5:
+        xs[1] = xs[2]
+    ys = rng.uniform(0, 1, n)
+    return tuple(np.stack([xs, ys], axis=1).ravel())
+
+
+def test_discrete_matches_fuzzylite():
+    rng = np.random.default_rng(1)
+    for _ in range(40):
+        points = random_discrete(rng, -5.0, 5.0)
+        theirs = fl.Discrete("d", [float(p) for p in points])
+        x = np.concatenate([rng.uniform(-7, 7, 60), points[0::2]])
+        if len(set(points[0::2])) < len(points) // 2:  # a step: its x is ambiguous
+            x = x[~np.isin(x, points[0::2])]
+        expected = np.array([theirs.membership(v) for v in x])
+        with jax.enable_x64(True):
+            ours = np.asarray(discrete(jnp.asarray(x), jnp.asarray(points)))
+        np.testing.assert_allclose(ours, expected, rtol=1e-12, atol=1e-15)
+
+
+def test_discrete_gradients_are_finite_everywhere():
+    points = jnp.array([0.0, 0.0, 1.0, 1.0, 1.0, 0.5, 3.0, 0.0])  # with a step at 1
+    x = jnp.array([-jnp.inf, -1.0, 0.0, 0.5, 1.0, 2.0, 3.0, 9.0, jnp.inf])
+    value = discrete(x, points)
+    np.testing.assert_allclose(value, [0, 0, 0, 0.5, 0.5, 0.25, 0, 0, 0])
+    g_x = jax.vmap(jax.grad(discrete), in_axes=(0, None))(x, points)
+    g_p = jax.vmap(jax.grad(discrete, argnums=1), in_axes=(0, None))(x, points)
+    assert np.isfinite(g_x).all() and np.isfinite(g_p).all()
+
+
+def test_discrete_terms_are_checked():
+    with pytest.raises(ValueError, match="points of 2 numbers"):
+        fj.Term("d", "discrete", (0.0, 1.0, 2.0))
+    with pytest.raises(ValueError, match="non-decreasing x"):
+        fj.Term("d", "discrete", (1.0, 1.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match="finite"):
+        fj.Term("d", "discrete", (0.0, np.nan))
+
+
+# ------------------------------------------------------------- whole engines
+
+PAIRS = [  # (conjunction and implication, disjunction and aggregation)
+    (t, s)
+    for t, s in zip(
+        sorted(TNORMS) + ["einstein_product", "hamacher_product"],
+        sorted(SNORMS),
+        strict=True,
+    )
+]
+
+
+def engine_system(tnorm, snorm):
+    x = fj.Variable(
+        "x",
+        (0.0, 10.0),
+        (
+            fj.Term("low", "discrete", (0.0, 1.0, 2.0, 0.8, 6.0, 0.0)),
+            fj.Term("mid", "triangle", (2.0, 5.0, 8.0)),
+            fj.Term("high", "gaussian", (10.0, 3.0)),
+        ),
+    )
+    z = fj.Variable(
+        "z",
+        (-1.0, 1.0),
+        (
+            fj.Term("a", "gaussian", (-0.5, 0.2)),
+            fj.Term("b", "triangle", (-0.5, 0.0, 0.6)),
+            fj.Term("c", "discrete", (0.0, 0.0, 0.5, 1.0, 1.0, 0.3)),
+        ),
+    )
+    y = fj.Variable(
+        "y",
+        (0.0, 1.0),
+        (
+            fj.Term("small", "ramp", (0.6, 0.0)),
+            fj.Term("medium", "discrete", (0.2, 0.0, 0.5, 1.0, 0.5, 0.7, 0.8, 0.0)),
+            fj.Term("large", "sshape", (0.4, 1.0)),
+        ),
+    )
+    rules = [
+        "if x is low and z is a then y is small",
+        "if x is mid or z is b then y is medium",
+        "if x is high and z is not c then y is large",
+        "if x is mid and z is c then y is large with 0.7",
+        "if x is low or z is c then y is medium",
+    ]
+    return fj.FuzzySystem(
+        (x, z),
+        (y,),
+        rules,
+        and_method=tnorm,
+        or_method=snorm,
+        implication=tnorm,
+        aggregation=snorm,
+        resolution=300,
+        grid="midpoints",
+    )
+
+
+@pytest.mark.parametrize(("tnorm", "snorm"), PAIRS)
+def test_engine_matches_pyfuzzylite(tnorm, snorm, monkeypatch):
+    """The .fll that save_fll writes, run by pyfuzzylite (every rule kept: tolerance
+    0), against fj.evaluate in float64."""
+    monkeypatch.setattr(fl.lib, "abs_tolerance", 0.0)
+    system = engine_system(tnorm, snorm)
+    with jax.enable_x64(True):
+        params = system.init_params(jnp.float64)
+        text = fllio.dumps(system, params)
+        assert fllio.loads(text)[0] == system
+        engine = fl.FllImporter().from_string(text)
+        rng = np.random.default_rng(2)
+        x = np.column_stack([rng.uniform(-1, 11, 60), rng.uniform(-1.2, 1.2, 60)])
+        ours = np.asarray(fj.evaluate(system, params, x))[:, 0]
+    theirs = []
+    for a, b in x:
+        engine.input_variables[0].value = float(a)
+        engine.input_variables[1].value = float(b)
+        try:
+            engine.process()
+            theirs.append(engine.output_variables[0].value)
+        except ZeroDivisionError:  # pyfuzzylite's centroid of an empty set
+            theirs.append(np.nan)
+    theirs = np.array(theirs)
+    fired = ~np.isnan(theirs)
+    assert fired.sum() >= 10
+    np.testing.assert_allclose(ours[fired], theirs[fired], atol=1e-9)
+    np.testing.assert_array_equal(ours[~fired], system.default_values()[0])
+
+
+def test_engine_outputs_and_gradients_are_finite_for_inf_inputs():
+    """Values finite for NaN and infinite inputs; gradients finite for infinite
+    inputs, here through Discrete terms and the new norms (the other shapes' limits
+    at infinity are the core numerics' concern)."""
+    system = engine_system("hamacher_product", "einstein_sum")
+    x = system.inputs[0]
+    inputs = (
+        fj.Variable(
+            "x",
+            x.universe,
+            (x.terms[0], fj.Term("mid", "discrete", (2, 0, 5, 1, 8, 0))),
+        ),
+        fj.Variable(
+            "z",
+            (-1.0, 1.0),
+            (
+                fj.Term("a", "discrete", (-1, 1, 0, 0)),
+                fj.Term("b", "discrete", (-0.5, 0, 0, 1, 0.5, 0)),
+                fj.Term("c", "discrete", (0, 0, 1, 1)),
+            ),
+        ),
+    )
+    system = fj.FuzzySystem(
+        inputs,
+        system.outputs,
+        [r for r in system.rules if all(t != "high" for _, t, _ in r.antecedent)],
+        and_method="hamacher_product",
+        or_method="einstein_sum",
+        implication="einstein_product",
+        aggregation="normalized_sum",
+    )
+    params = system.init_params()
+    rows = jnp.array([[1.0, 0.2], [jnp.inf, -jnp.inf], [-jnp.inf, 0.1], [5.0, jnp.inf]])
+
+    def loss(params, x):
+        return jnp.sum(fj.evaluate(system, params, x))
+
+    y = fj.evaluate(
+        system, params, jnp.concatenate([rows, jnp.array([[jnp.nan, 0.3]])])
+    )
+    assert np.isfinite(np.asarray(y)).all()
+    g_params, g_x = jax.jit(jax.grad(loss, argnums=(0, 1)))(params, rows)
+    leaves = jax.tree_util.tree_leaves(g_params)
+    assert all(np.isfinite(np.asarray(leaf)).all() for leaf in leaves)
+    assert np.isfinite(np.asarray(g_x)).all()
+
+
+def test_c_export_refuses_what_it_cannot_write():
+    system = engine_system("einstein_product", "max")
+    with pytest.raises(ValueError, match="einstein_product"):
+        dumps_c(system, system.init_params())
+    system = engine_system("min", "hamacher_sum")
+    with pytest.raises(ValueError, match="hamacher_sum"):
+        dumps_c(system, system.init_params())
+    # Discrete terms are written (tests/test_io_c.py compiles and runs them in
+    # mamdani/AllTerms against fj.evaluate)
+    system = engine_system("min", "max")
+    assert dumps_c(system, system.init_params()).source
