@@ -19,12 +19,13 @@ these functions; reverse mode is.)
 
 from __future__ import annotations
 
-from functools import partial
+from functools import lru_cache, partial
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
+from . import hedges
 from . import operators as op
 from .membership import membership
 from .norms import SNORMS, TNORMS
@@ -91,17 +92,54 @@ def sanitised_degrees(variable, block: dict, values):
     return jnp.where(ok, degrees, 0.0), order
 
 
+@lru_cache(maxsize=64)
+def clause_keys(system: FuzzySystem) -> tuple[dict, tuple]:
+    """Static: ``{(rule, input): (term, hedges)}`` for the clauses with hedges, and
+    per output ``{rule: hedges}`` for the consequents with hedges."""
+    inputs = {v.name: i for i, v in enumerate(system.inputs)}
+    outputs = {v.name: o for o, v in enumerate(system.outputs)}
+    tables = system.tables
+    clauses = {}
+    conclusions = tuple({} for _ in system.outputs)
+    for r, rule in enumerate(system.rules):
+        for k, (var, _, _) in enumerate(rule.antecedent):
+            if rule.clause_hedges(k):
+                i = inputs[var]
+                clauses[r, i] = (int(tables.antecedent[r, i]), rule.clause_hedges(k))
+        for k, (var, _) in enumerate(rule.consequent):
+            if rule.conclusion_hedges(k):
+                conclusions[outputs[var]][r] = rule.conclusion_hedges(k)
+    return clauses, conclusions
+
+
 def _degrees(system: FuzzySystem, inputs: dict, x):
-    """Per input: degrees ``(B, T)`` (NaN inputs have degree 0) and the term order."""
-    return [
-        sanitised_degrees(var, inputs[var.name], x[:, i])
-        for i, var in enumerate(system.inputs)
-    ]
+    """Per input: degrees ``(B, T + H)`` (NaN inputs have degree 0) and the column
+    order: the terms, then each hedged clause ``(term, hedges)`` the rules use."""
+    clauses = clause_keys(system)[0]
+    result = []
+    for i, var in enumerate(system.inputs):
+        degrees, order = sanitised_degrees(var, inputs[var.name], x[:, i])
+        variants = sorted({key for (_, j), key in clauses.items() if j == i})
+        if variants:
+            hedged = [hedges.apply(h, degrees[:, order.index(k)]) for k, h in variants]
+            degrees = jnp.concatenate([degrees, jnp.stack(hedged, axis=-1)], -1)
+            order = (*order, *variants)
+            # (a hedge of 0 need not be 0: a NaN input still matches nothing)
+            degrees = jnp.where(jnp.isnan(x[:, i : i + 1]), 0.0, degrees)
+        result.append((degrees, order))
+    return result
 
 
 def clipped_weights(weights):
     """Rule weights clipped to [0, 1]; a NaN weight is 0 (the rule never fires)."""
     return jnp.where(jnp.isnan(weights), 0.0, jnp.clip(weights, 0.0, 1.0))
+
+
+def _conclude(conclusions: dict, strength, r: int):
+    """Rule ``r``'s activation for an output: ``strength`` with the hedges of its
+    consequent there (``conclusions``, from ``clause_keys``), if any."""
+    h = conclusions.get(r)
+    return strength if h is None else hedges.apply(h, strength)
 
 
 def _and(system, a, b, minimum=jnp.minimum):
@@ -127,6 +165,7 @@ def _combine(system, a, b, maximum=jnp.maximum):
 
 def _strength_columns(system: FuzzySystem, inputs: dict, weights, x):
     tables = system.tables
+    clauses = clause_keys(system)[0]
     degrees = _degrees(system, inputs, x)
     missing = [jnp.isnan(x[:, i]) for i in range(len(system.inputs))]
     columns = []
@@ -136,7 +175,7 @@ def _strength_columns(system: FuzzySystem, inputs: dict, weights, x):
             if k < 0:
                 continue  # don't care
             d, order = degrees[i]
-            m = d[:, order.index(k)]
+            m = d[:, order.index(clauses.get((r, i), k))]
             if tables.negated[r, i]:
                 m = jnp.where(missing[i], 0.0, 1.0 - m)
             if strength is None:
@@ -154,10 +193,12 @@ def _activations_by_columns(system: FuzzySystem, inputs: dict, weights, x):
     result = []
     for o in range(len(system.outputs)):
         acts = []
+        conclusions = clause_keys(system)[1][o]
         for _, rules in items(system, o):
-            a = columns[rules[0]]
+            a = _conclude(conclusions, columns[rules[0]], rules[0])
             for r in rules[1:]:
-                a = _combine(system, a, columns[r], op.select_max)
+                c = _conclude(conclusions, columns[r], r)
+                a = _combine(system, a, c, op.select_max)
             acts.append(a)
         result.append(jnp.stack(acts, axis=-1) if acts else x[:, :0])
     return tuple(result)
@@ -172,6 +213,7 @@ def _clause_matrix(system: FuzzySystem, i: int, order) -> tuple[np.ndarray, np.n
     element where the rule does not test the input. Exact: one +-1 entry per column.
     """
     tables = system.tables
+    clauses = clause_keys(system)[0]
     row = {k: p for p, k in enumerate(order)}
     select = np.zeros((len(order), system.n_rules))
     offset = np.zeros(system.n_rules)
@@ -180,9 +222,9 @@ def _clause_matrix(system: FuzzySystem, i: int, order) -> tuple[np.ndarray, np.n
         if k < 0:
             offset[r] = 0.0 if tables.is_or[r] else 1.0
         elif tables.negated[r, i]:
-            select[row[k], r], offset[r] = -1.0, 1.0
+            select[row[clauses.get((r, i), k)], r], offset[r] = -1.0, 1.0
         else:
-            select[row[k], r] = 1.0
+            select[row[clauses.get((r, i), k)], r] = 1.0
     return select, offset
 
 
@@ -216,10 +258,22 @@ def rule_strengths(system: FuzzySystem, inputs: dict, weights, x):
     return strength * clipped_weights(weights)
 
 
+def _concluded(system: FuzzySystem, o: int, strength):
+    """``strength`` ``(B, R)`` with the hedges of the consequents on output ``o``."""
+    by_hedges: dict[tuple, list[int]] = {}
+    for r, h in clause_keys(system)[1][o].items():
+        by_hedges.setdefault(h, []).append(r)
+    for h, rules in by_hedges.items():
+        columns = np.array(rules)
+        strength = strength.at[:, columns].set(hedges.apply(h, strength[:, columns]))
+    return strength
+
+
 def _activations_by_matrix(system: FuzzySystem, inputs: dict, weights, x):
-    strength = rule_strengths(system, inputs, weights, x)
+    strengths = rule_strengths(system, inputs, weights, x)
     result = []
     for o in range(len(system.outputs)):
+        strength = _concluded(system, o, strengths)
         plan = items(system, o)
         if not plan:
             result.append(x[:, :0])

@@ -14,6 +14,8 @@ import math
 import re
 from dataclasses import dataclass
 
+from . import hedges as hedge_names
+
 CONNECTIVES = ("and", "or")
 
 
@@ -28,12 +30,19 @@ class Rule:
             this rule.
         connective: ``"and"`` (the system's t-norm) or ``"or"`` (its s-norm).
         weight: the rule's initial weight in [0, 1] (a traced parameter later).
+        hedges: per antecedent clause, the hedges (``fuzzyjax.hedges``) applied to
+            the term's degree before the negation, outermost first; ``()`` when no
+            clause has any.
+        consequent_hedges: per consequent, the hedges applied to the rule's
+            activation before implication (fuzzylite's meaning); ``()`` when none.
     """
 
     antecedent: tuple[tuple[str, str, bool], ...]
     consequent: tuple[tuple[str, str], ...]
     connective: str = "and"
     weight: float = 1.0
+    hedges: tuple[tuple[str, ...], ...] = ()
+    consequent_hedges: tuple[tuple[str, ...], ...] = ()
 
     def __post_init__(self):
         object.__setattr__(
@@ -55,6 +64,18 @@ class Rule:
             raise ValueError("a rule needs at least one consequent")
         if not (math.isfinite(self.weight) and 0.0 <= self.weight <= 1.0):
             raise ValueError(f"rule {self}: weight {self.weight} is not in [0, 1]")
+        for field, clauses in (
+            ("hedges", self.antecedent),
+            ("consequent_hedges", self.consequent),
+        ):
+            given = tuple(getattr(self, field))
+            if given and len(given) != len(clauses):
+                raise ValueError(
+                    f"rule {self}: {field} has {len(given)} entries for "
+                    f"{len(clauses)} clauses"
+                )
+            given = tuple(hedge_names.check(h, f"rule {self}") for h in given)
+            object.__setattr__(self, field, given if any(given) else ())
         for label, names in (
             ("input", [v for v, _, _ in self.antecedent]),
             ("output", [v for v, _ in self.consequent]),
@@ -63,17 +84,33 @@ class Rule:
             if repeated:
                 raise ValueError(f"rule {self}: {label} {repeated[0]!r} appears twice")
 
+    def clause_hedges(self, k: int) -> tuple[str, ...]:
+        """The hedges of antecedent clause ``k`` (after its negation, if any)."""
+        return self.hedges[k] if self.hedges else ()
+
+    def conclusion_hedges(self, k: int) -> tuple[str, ...]:
+        """The hedges of consequent ``k``."""
+        return self.consequent_hedges[k] if self.consequent_hedges else ()
+
     def __str__(self) -> str:
         clauses = f" {self.connective} ".join(
-            f"{quote(v)} is {'not ' if n else ''}{quote(t)}"
-            for v, t, n in self.antecedent
+            f"{quote(v)} is {'not ' if n else ''}"
+            f"{''.join(h + ' ' for h in self.clause_hedges(k))}{quote(t)}"
+            for k, (v, t, n) in enumerate(self.antecedent)
         )
-        outputs = " and ".join(f"{quote(v)} is {quote(t)}" for v, t in self.consequent)
+        outputs = " and ".join(
+            f"{quote(v)} is {''.join(h + ' ' for h in self.conclusion_hedges(k))}"
+            f"{quote(t)}"
+            for k, (v, t) in enumerate(self.consequent)
+        )
         weight = "" if self.weight == 1.0 else f" with {self.weight!r}"
         return f"if {clauses} then {outputs}{weight}"
 
 
 KEYWORDS = ("if", "then", "is", "not", "and", "or", "with")
+# Words between ``is`` and the term: hedges (a term may still be named so: the last
+# word of a clause is always its term).
+HEDGE_WORDS = tuple(hedge_names.HEDGES)
 _BARE = re.compile(r"[^\s()'\"]+")
 _TOKEN = re.compile(
     r"""\s*(?:(\()|(\))|'((?:[^']|'')*)'|"((?:[^"]|"")*)"|([^\s()'"]+))"""
@@ -140,22 +177,28 @@ def _clauses(source, tokens, allow_not, what):
     out = []
     for clause in clauses:
         text = " ".join(quote(x) if k == "name" else x for k, x in clause)
-        negated = len(clause) == 4 and _is(clause[2], "not")
+        negated = len(clause) >= 4 and _is(clause[2], "not")
+        middle = clause[3 if negated else 2 : -1]
         names = (clause[0], clause[-1]) if clause else ()
         if (
-            len(clause) != (4 if negated else 3)
+            len(clause) < 3
             or not _is(clause[1], "is")
             or (negated and not allow_not)
+            or any(k != "word" or x.lower() not in HEDGE_WORDS for k, x in middle)
             or any(k == "word" and x.lower() in KEYWORDS for k, x in names)
         ):
             noun = "clause" if allow_not else "consequent"
             raise ValueError(f"rule {source!r}: cannot read {noun} {text!r}")
-        out.append((clause[0][1], clause[-1][1], negated))
+        hedges = tuple(x.lower() for _, x in middle)
+        out.append((clause[0][1], clause[-1][1], negated, hedges))
     return out, set(joins)
 
 
 def parse_rule(text: str) -> Rule:
     """Parse ``if A is X [and|or B is [not] Y ...] then C is Z [and ...] [with w]``.
+
+    Hedges (``very``, ``somewhat``, ``extremely``, ``seldom``, ``not``) may stand
+    before a term: ``if A is not very X then C is somewhat Z``.
 
     Keywords (``if then is not and or with``) are case-insensitive; clauses may be
     wrapped in parentheses. One rule uses one connective throughout (as MATLAB's rules
@@ -191,10 +234,12 @@ def parse_rule(text: str) -> Rule:
     if c_joins - {"and"}:
         raise ValueError(f"rule {source!r}: consequents are joined by 'and' only")
     return Rule(
-        tuple(antecedent),
-        tuple((v, t) for v, t, _ in consequent),
+        tuple((v, t, n) for v, t, n, _ in antecedent),
+        tuple((v, t) for v, t, _, _ in consequent),
         joins.pop() if joins else "and",
         weight,
+        tuple(h for *_, h in antecedent),
+        tuple(h for *_, h in consequent),
     )
 
 

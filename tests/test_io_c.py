@@ -33,6 +33,7 @@ from test_properties import mixed_system
 
 import fuzzyjax as fj
 from fuzzyjax.io import FormatError, load_fll
+from fuzzyjax.io.c import check_exportable
 
 N_INPUTS = 10_000
 SEEDS = int(os.environ.get("FUZZYJAX_C_SEEDS", "3"))
@@ -54,7 +55,8 @@ def _examples():
     for path in sorted(EXAMPLES.rglob("*.fll")) if EXAMPLES.is_dir() else []:
         try:
             system, _ = load_fll(path)
-        except FormatError:
+            check_exportable(system)
+        except (FormatError, ValueError):  # refusals: test_norms, test_hedges
             continue
         found.append((f"fll:{path.relative_to(EXAMPLES).with_suffix('')}", system))
     return found

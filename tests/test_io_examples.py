@@ -47,31 +47,21 @@ REFUSED = {
         "one defuzzifier and resolution for all outputs",
         "at least one input index",
     ),
-    "mamdani/octave/investment_portfolio": (
-        "hedge 'extremely'",
-        "index -2.3 for 'Age' is not a whole number",  # fuzzylite's hedge code
-    ),
     "takagi-sugeno/approximation": ("lock-previous", "'function' is not supported"),
     "takagi-sugeno/matlab/juggler": ("finite lo < hi", "finite lo < hi"),
     "takagi-sugeno/matlab/slcp1": ("has no terms", "needs at least one membership"),
     "takagi-sugeno/matlab/slcpp1": ("has no terms", "needs at least one membership"),
     "takagi-sugeno/matlab/sltbu_fl": ("has no terms", "needs at least one membership"),
-    "takagi-sugeno/octave/sugeno_tip_calculator": (
-        "hedge 'extremely'",
-        "index 1.3 for 'FoodQuality' is not a whole number",
-    ),
 }
 WHY = {
     "mamdani/Laundry": "chained outputs (an output in a premise)",
     "mamdani/SimpleDimmerChained": "chained outputs, per-output resolutions",
     "mamdani/SimpleDimmerInverse": "chained outputs, per-output resolutions",
-    "mamdani/octave/investment_portfolio": "hedges",
     "takagi-sugeno/approximation": "Function terms, lock-previous, 'any' hedge",
     "takagi-sugeno/matlab/juggler": "an output range of zero width",
     "takagi-sugeno/matlab/slcp1": "inputs without terms (used only by Linear)",
     "takagi-sugeno/matlab/slcpp1": "inputs without terms (used only by Linear)",
     "takagi-sugeno/matlab/sltbu_fl": "inputs without terms (used only by Linear)",
-    "takagi-sugeno/octave/sugeno_tip_calculator": "hedges",
 }
 FUZZYLITE_ACTIVATION_TOLERANCE = 1e-6
 # Largest |ours - table| as a fraction of the output range, where it exceeds 1e-6:

@@ -76,6 +76,16 @@ _OR = {
 }
 _IMP = _AND
 _AGG = _OR
+_MATLAB_NORMS = ("min", "prod", "max", "probor", "sum")
+# fuzzylite's hedges in .fis rules: the fraction of a membership-function index
+# (``-2.3`` is "not extremely" the second); MATLAB has none.
+_HEDGE_CODES = {
+    0.01: ("seldom",),
+    0.05: ("somewhat",),
+    0.2: ("very",),
+    0.3: ("extremely",),
+    0.4: ("very", "very"),
+}
 _DEFUZZ = {
     "mamdani": {m: m for m in ("centroid", "bisector", "mom", "som", "lom")},
     "sugeno": {"wtaver": "weighted_average", "wtsum": "weighted_sum"},

@@ -15,6 +15,7 @@ from ._fis_format import (
     _AND,
     _DEFAULTS,
     _DEFUZZ,
+    _HEDGE_CODES,
     _IMP,
     _MFS,
     _OR,
@@ -25,10 +26,13 @@ from ._fis_format import (
 )
 from ._fis_grammar import _MF_VALUE, _RULE, _Grammar, _Section
 from .common import (
+    carried_hedges,
     first_repeat,
     read_source,
     text_of,
 )
+
+_CODES_TEXT = ", ".join(f"{c:g} {' '.join(h)}" for c, h in _HEDGE_CODES.items())
 
 
 class _Reader(_Grammar):
@@ -178,13 +182,14 @@ class _Reader(_Grammar):
                 f"a rule needs {n_in} input and {n_out} output indices, got "
                 f"{len(ins)} and {len(outs)}",
             )
-        antecedent, consequent = [], []
+        antecedent, consequent, hedges, conclusion_hedges = [], [], [], []
         for v, x in zip(inputs, ins, strict=True):
-            k = self.index(x, line, v)
+            k, h = self.index(x, line, v)
             if k:
                 antecedent.append((v.name, v.terms[abs(k) - 1].name, k < 0))
+                hedges.append(h)
         for v, x in zip(outputs, outs, strict=True):
-            k = self.index(x, line, v)
+            k, h = self.index(x, line, v)
             if k < 0:
                 self.fail(
                     line,
@@ -193,6 +198,7 @@ class _Reader(_Grammar):
                 )
             if k:
                 consequent.append((v.name, v.terms[k - 1].name))
+                conclusion_hedges.append(h)
         if not antecedent:
             self.fail(line, "a rule needs at least one input index other than 0")
         if not consequent:
@@ -203,20 +209,38 @@ class _Reader(_Grammar):
         if not (math.isfinite(w) and 0.0 <= w <= 1.0):
             self.fail(line, f"rule weight must be in [0, 1], got {w:g}")
         return Rule(
-            tuple(antecedent), tuple(consequent), "and" if conn[0] == 1 else "or", w
+            tuple(antecedent),
+            tuple(consequent),
+            "and" if conn[0] == 1 else "or",
+            w,
+            tuple(hedges),
+            carried_hedges(conclusion_hedges),
         )
 
-    def index(self, x: float, line: int, v: Variable) -> int:
-        if not (math.isfinite(x) and x.is_integer()):
+    def index(self, x: float, line: int, v: Variable) -> tuple[int, tuple]:
+        """A rule's index of a membership function (negative: NOT) and the hedges
+        fuzzylite codes in its fraction (``_HEDGE_CODES``)."""
+        if not math.isfinite(x):
             self.fail(line, f"index {x:g} for {v.name!r} is not a whole number")
-        k = int(x)
+        k = int(x)  # toward zero: -2.3 is -2
+        fraction = abs(x - k)
+        hedges = ()
+        if fraction > 1e-9:
+            codes = [h for c, h in _HEDGE_CODES.items() if abs(fraction - c) < 1e-6]
+            if not codes or k == 0:
+                self.fail(
+                    line,
+                    f"index {x:g} for {v.name!r} is not a whole number (nor one of "
+                    f"fuzzylite's hedge codes: {_CODES_TEXT})",
+                )
+            hedges = codes[0]
         if abs(k) > len(v.terms):
             self.fail(
                 line,
                 f"index {k} names a membership function {v.name!r} does not have "
                 f"(it has {len(v.terms)}: {', '.join(v.term_names)})",
             )
-        return k
+        return k, hedges
 
     # ------------------------------------------------------------------ whole
     def system(self, resolution, grid) -> FuzzySystem:

@@ -6,12 +6,23 @@ from __future__ import annotations
 import math
 
 from ..system import FuzzySystem, Params
-from ._fis_format import _AGG, _AND, _DEFUZZ, _IMP, _MFS, _OR, _SHAPE_TO_MF
+from ._fis_format import (
+    _AGG,
+    _AND,
+    _DEFUZZ,
+    _HEDGE_CODES,
+    _IMP,
+    _MATLAB_NORMS,
+    _MFS,
+    _OR,
+    _SHAPE_TO_MF,
+)
 from .common import (
     bake,
     maximum_as,
     number,
     write_text,
+    written_hedges,
 )
 
 
@@ -68,6 +79,17 @@ def _inverse(table: dict, value: str, what: str) -> str:
     _refuse(f"{what} {value!r} has no .fis name")
 
 
+def _norm(table: dict, value: str, what: str, fuzzylite: bool) -> str:
+    """A norm's .fis name; fuzzylite's names only with ``fuzzylite_mfs=True``."""
+    name = _inverse(table, value, what)
+    if name not in _MATLAB_NORMS and not fuzzylite:
+        _refuse(
+            f"{what} {value!r} would be {name!r}, which MATLAB cannot read (pass "
+            "fuzzylite_mfs=True to write fuzzylite's extension)"
+        )
+    return name
+
+
 def _matlab_method(s: FuzzySystem) -> str:
     """The defuzzifier by MATLAB's name: fuzzylite's leftmost / rightmost maximum
     become som / lom where every output range has one sign."""
@@ -106,10 +128,10 @@ def dumps(system: FuzzySystem, params: Params, *, fuzzylite_mfs: bool = False) -
         f"NumInputs={len(s.inputs)}",
         f"NumOutputs={len(s.outputs)}",
         f"NumRules={len(s.rules)}",
-        f"AndMethod='{_inverse(_AND, s.and_method, 'and_method')}'",
-        f"OrMethod='{_inverse(_OR, s.or_method, 'or_method')}'",
-        f"ImpMethod='{_inverse(_IMP, s.implication, 'implication')}'",
-        f"AggMethod='{_inverse(_AGG, s.aggregation, 'aggregation')}'",
+        f"AndMethod='{_norm(_AND, s.and_method, 'and_method', fuzzylite_mfs)}'",
+        f"OrMethod='{_norm(_OR, s.or_method, 'or_method', fuzzylite_mfs)}'",
+        f"ImpMethod='{_norm(_IMP, s.implication, 'implication', fuzzylite_mfs)}'",
+        f"AggMethod='{_norm(_AGG, s.aggregation, 'aggregation', fuzzylite_mfs)}'",
         f"DefuzzMethod='{_inverse(_DEFUZZ[s.kind], _matlab_method(s), 'defuzzifier')}'",
     ]
     for label, variables in (("Input", s.inputs), ("Output", s.outputs)):
@@ -128,17 +150,54 @@ def dumps(system: FuzzySystem, params: Params, *, fuzzylite_mfs: bool = False) -
             ]
     lines += ["", "[Rules]"]
     tables = s.tables
+    inputs = {v.name: i for i, v in enumerate(s.inputs)}
+    outputs = {v.name: o for o, v in enumerate(s.outputs)}
     for r, rule in enumerate(s.rules):
         ins = [
             0 if k < 0 else (-(k + 1) if neg else k + 1)
             for k, neg in zip(tables.antecedent[r], tables.negated[r], strict=True)
         ]
         outs = [0 if k < 0 else k + 1 for k in tables.consequent[r]]
+        ins, outs = [str(k) for k in ins], [str(k) for k in outs]
+        for k, (v, _, _) in enumerate(rule.antecedent):
+            if rule.clause_hedges(k):
+                i = inputs[v]
+                ins[i] = _hedged_index(
+                    rule, ins[i], rule.clause_hedges(k), fuzzylite_mfs
+                )
+        by_output = sorted(
+            range(len(rule.consequent)), key=lambda k: outputs[rule.consequent[k][0]]
+        )
+        try:  # (the reader carries hedges in the order of the outputs)
+            carried = written_hedges(rule, by_output)
+        except ValueError as e:
+            _refuse(str(e))
+        for k, h in carried:
+            if h:
+                o = outputs[rule.consequent[k][0]]
+                outs[o] = _hedged_index(rule, outs[o], h, fuzzylite_mfs)
         lines.append(
-            f"{' '.join(map(str, ins))}, {' '.join(map(str, outs))} "
+            f"{' '.join(ins)}, {' '.join(outs)} "
             f"({number(rule.weight)}) : {2 if rule.connective == 'or' else 1}"
         )
     return "\n".join(lines) + "\n"
+
+
+def _hedged_index(rule, index: str, hedges, fuzzylite: bool) -> str:
+    """``index`` with fuzzylite's code of ``hedges`` as its fraction (``-2.3``)."""
+    if not fuzzylite:
+        _refuse(
+            f"rule {rule}: hedges are fuzzylite's extension, which MATLAB cannot read "
+            "(pass fuzzylite_mfs=True to write it)"
+        )
+    codes = {h: c for c, h in _HEDGE_CODES.items()}
+    if tuple(hedges) not in codes:
+        _refuse(
+            f"rule {rule}: hedges {' '.join(hedges)!r} have no .fis code (fuzzylite "
+            f"codes {', '.join(' '.join(h) for h in codes)})"
+        )
+    k = int(index)
+    return f"{'-' if k < 0 else ''}{abs(k) + codes[tuple(hedges)]:.2f}"
 
 
 def save_fis(
@@ -153,8 +212,9 @@ def save_fis(
         system: the structure.
         params: its parameters.
         path: the file to write (replaced whole, never half-written).
-        fuzzylite_mfs: also write shapes only fuzzylite reads in a .fis (rectangle,
-            ramp, cosine, spike, concave); MATLAB cannot read such a file.
+        fuzzylite_mfs: also write what only fuzzylite reads in a .fis: shapes
+            (rectangle, ramp, cosine, spike, concave, discrete), norms and hedges
+            (see ``fuzzyjax.io.fis``); MATLAB cannot read such a file.
 
     Raises:
         ValueError: naming what the .fis format cannot express (see the module

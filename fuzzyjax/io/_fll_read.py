@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
+from ..hedges import HEDGES as SUPPORTED_HEDGES
 from ..rules import Rule
 from ..system import FuzzySystem, Params
 from ..variable import Variable
@@ -13,6 +14,7 @@ from ._fll_format import _AGGREGATIONS, _SNORMS, _TNORMS, HEDGES
 from ._fll_grammar import _split
 from ._fll_variables import _Variables
 from .common import (
+    carried_hedges,
     first_repeat,
     parse_number,
     read_source,
@@ -60,9 +62,10 @@ class _Reader(_Variables):
         connective = joins.pop() if joins else "and"
         by_name = {v.name: v for v in inputs}
         output_names = {v.name: v for v in outputs}
-        antecedent = []
+        antecedent, hedges = [], []
         for clause in _split(premise, connective):
-            var, negated, term = self.clause(line, clause, allow_not=True)
+            var, negated, term, qualifiers = self.clause(line, clause, allow_not=True)
+            hedges.append(qualifiers)
             if var in output_names:
                 self.fail(
                     line,
@@ -75,9 +78,10 @@ class _Reader(_Variables):
                 )
             self.check_term(line, by_name[var], term)
             antecedent.append((var, term, negated))
-        consequent = []
+        consequent, conclusion_hedges = [], []
         for clause in _split(conclusion, "and"):
-            var, _, term = self.clause(line, clause, allow_not=False)
+            var, _, term, qualifiers = self.clause(line, clause, allow_not=False)
+            conclusion_hedges.append(qualifiers)
             if var not in output_names:
                 self.fail(
                     line,
@@ -86,7 +90,14 @@ class _Reader(_Variables):
             self.check_term(line, output_names[var], term)
             consequent.append((var, term))
         try:
-            return Rule(tuple(antecedent), tuple(consequent), connective, weight)
+            return Rule(
+                tuple(antecedent),
+                tuple(consequent),
+                connective,
+                weight,
+                tuple(hedges),
+                carried_hedges(conclusion_hedges),
+            )
         except ValueError as e:
             self.fail(line, str(e))
 
@@ -94,19 +105,24 @@ class _Reader(_Variables):
         if len(words) < 3 or words[1] != "is":
             self.fail(line, f"expected 'variable is term', got {' '.join(words)!r}")
         var, middle, term = words[0], words[2:-1], words[-1]
-        negated = False
-        for hedge in middle:
-            if hedge == "not" and allow_not and not negated:
-                negated = True
-                continue
-            self.fail(
-                line,
-                f"hedge {hedge!r} in {' '.join(words)!r} is not supported"
-                + (" (only 'not')" if allow_not else " in a consequent"),
-            )
+        negated = bool(middle) and middle[0] == "not" and allow_not
+        qualifiers = tuple(middle[1:] if negated else middle)
+        for hedge in qualifiers:
+            if hedge not in SUPPORTED_HEDGES or (hedge == "not" and not allow_not):
+                self.fail(
+                    line,
+                    f"hedge {hedge!r} in {' '.join(words)!r} is not supported"
+                    + (
+                        f" (supported: {', '.join(SUPPORTED_HEDGES)})"
+                        if allow_not
+                        else " in a consequent"
+                        if hedge == "not"
+                        else ""
+                    ),
+                )
         if term in HEDGES:
             self.fail(line, f"hedge {term!r} in {' '.join(words)!r} is not supported")
-        return var, negated, term
+        return var, negated, term, qualifiers
 
     def check_term(self, line, variable: Variable, term: str) -> None:
         if term not in variable.term_names:
@@ -244,6 +260,8 @@ class _Reader(_Variables):
                 tuple((outs[v][0].name, outs[v][1][t]) for v, t in rule.consequent),
                 rule.connective,
                 rule.weight,
+                rule.hedges,
+                rule.consequent_hedges,
             )
             for rule in rules
         ]

@@ -24,6 +24,7 @@ from .common import (
     maximum_as,
     number,
     write_text,
+    written_hedges,
 )
 
 
@@ -63,12 +64,19 @@ def _term_line(v: Variable, t: Term, label: str, written: str) -> str:
 
 
 def _rule_text(rule: Rule, ins: dict, outs: dict) -> str:
+    hedged = lambda h: "".join(f"{w} " for w in h)  # noqa: E731
     premise = f" {rule.connective} ".join(
-        f"{ins[v][0]} is {'not ' if n else ''}{ins[v][1][t]}"
-        for v, t, n in rule.antecedent
+        f"{ins[v][0]} is {'not ' if n else ''}{hedged(rule.clause_hedges(k))}"
+        f"{ins[v][1][t]}"
+        for k, (v, t, n) in enumerate(rule.antecedent)
     )
+    try:
+        carried = written_hedges(rule)
+    except ValueError as e:
+        _refuse(str(e))
     conclusion = " and ".join(
-        f"{outs[v][0]} is {outs[v][1][t]}" for v, t in rule.consequent
+        f"{outs[v][0]} is {hedged(h)}{outs[v][1][t]}"
+        for (v, t), h in ((rule.consequent[k], h) for k, h in carried)
     )
     weight = "" if rule.weight == 1.0 else f" with {number(rule.weight)}"
     return f"if {premise} then {conclusion}{weight}"

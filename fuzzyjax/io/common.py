@@ -10,6 +10,9 @@
   messages. Bytes are read as UTF-8 (with or without a byte-order mark), UTF-16 with a
   byte-order mark, else cp1252 (files written on Windows); anything else is a
   ``FormatError`` naming the file.
+- ``carried_hedges`` / ``written_hedges``: consequent hedges between fuzzylite's
+  meaning (a conclusion's hedges also qualify the later conclusions of its rule) and
+  a ``Rule``'s (each conclusion its own).
 - ``lines`` and ``strip_comment``: a text's lines (ended by ``\n``, ``\r\n`` or
   ``\r`` only, so that a name may hold any other character) and a line without its
   trailing comment (outside quotes).
@@ -239,3 +242,36 @@ def first_repeat(names) -> tuple[int, int] | None:
             return k, seen[name]
         seen[name] = k
     return None
+
+
+def carried_hedges(written) -> tuple[tuple[str, ...], ...]:
+    """Per conclusion, the hedges fuzzylite applies to its activation, from the
+    hedges written before each: its own, then those carried from the earlier ones
+    (fuzzylite's ``Consequent::modify`` qualifies one running degree)."""
+    out, before = [], ()
+    for h in written:
+        before = tuple(h) + before
+        out.append(before)
+    return tuple(out)
+
+
+def written_hedges(rule, order=None) -> list[tuple[int, tuple[str, ...]]]:
+    """The inverse of ``carried_hedges``: ``(conclusion, hedges to write)`` for
+    ``rule``'s conclusions, in ``order`` (default: the fewest hedges first, which
+    any order-free file may take), or a ``ValueError`` where a conclusion's hedges
+    do not end with the previous one's (fuzzylite's files cannot say that)."""
+    n = len(rule.consequent)
+    if order is None:
+        order = sorted(range(n), key=lambda k: len(rule.conclusion_hedges(k)))
+    out, before = [], ()
+    for k in order:
+        h = rule.conclusion_hedges(k)
+        if h[len(h) - len(before) :] != before:
+            raise ValueError(
+                f"rule {rule}: consequent hedges {h} do not end with the previous "
+                f"consequent's {before} (the file's reader carries a conclusion's "
+                "hedges to the next, as fuzzylite does)"
+            )
+        out.append((k, h[: len(h) - len(before)]))
+        before = h
+    return out

@@ -49,8 +49,15 @@ gaussian2 ``(c1, s1, c2, s2)``, ``gbellmf [a b c]`` -> bell, ``sigmf [a c]`` -> 
 ``dsigmf`` / ``psigmf [a1 c1 a2 c2]`` -> sigmoid_difference / sigmoid_product,
 ``smf`` / ``zmf [a b]``, ``pimf [a b c d]``; Sugeno outputs ``constant [c]`` and
 ``linear [k1 ... kn c]``. fuzzylite's own additions to the format (``rectmf``,
-``rampmf``, ``cosinemf``, ``spikemf``, ``concavemf``) are read too; ``save_fis`` writes
-them only with ``fuzzylite_mfs=True``, since MATLAB cannot read them.
+``rampmf``, ``cosinemf``, ``spikemf``, ``concavemf``, ``discretemf [x1 y1 ... xn yn]``;
+its norms ``bounded_difference``, ``drastic_product``, ``einstein_product``,
+``hamacher_product``, ``nilpotent_minimum``, ``bounded_sum``, ``drastic_sum``,
+``einstein_sum``, ``hamacher_sum``, ``nilpotent_maximum``, ``normalized_sum``; its
+hedges as the fraction of a rule's index: ``.01`` seldom, ``.05`` somewhat, ``.2``
+very, ``.3`` extremely, ``.4`` very very, so ``-2.3`` is "not extremely" the second
+MF, with conclusions' hedges carried as in ``fuzzyjax.io.fll``) are read too;
+``save_fis`` writes them only with ``fuzzylite_mfs=True``, since MATLAB cannot read
+them.
 
 Open shoulders: our trapezoids with ``a = b = -inf`` or ``c = d = inf`` are written as
 ``trapmf [-Inf -Inf c d]`` / ``[a b Inf Inf]``. MATLAB's ``trapmf`` evaluates these as
@@ -65,10 +72,10 @@ back; without it, or with explicit arguments, ``load_fis`` uses ``resolution`` a
 ``grid`` as given (default 101 end points, MATLAB's default).
 
 Refused when loading (with the file, line and feature named): a negated consequent
-(negative output index), MF types we lack (``discretemf``, custom functions), custom
-operators, ``Type`` other than mamdani/sugeno. Refused when saving: a default output
-value other than the range's midpoint (MATLAB has no default; it returns the
-midpoint), shapes MATLAB lacks (unless ``fuzzylite_mfs``), infinite parameters other
+(negative output index), MF types we lack (custom functions), custom operators, the
+``any`` hedge (``.99``), ``Type`` other than mamdani/sugeno. Refused when saving: a
+default output value other than the range's midpoint (MATLAB has no default; it returns
+the midpoint), shapes MATLAB lacks (unless ``fuzzylite_mfs``), infinite parameters other
 than trapezoid open shoulders, names containing a quote or a line break.
 """
 

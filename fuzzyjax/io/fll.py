@@ -29,22 +29,35 @@ The format, as fuzzylite writes it::
 
 Terms (fuzzylite's parameter order -> ours, see ``fuzzyjax.membership``): Triangle,
 Trapezoid, Gaussian (mean, sd), GaussianProduct (meanA, sdA, meanB, sdB) -> gaussian2,
-SShape, ZShape, PiShape, Rectangle, Ramp, Cosine, Spike, Concave as they are;
+SShape, ZShape, PiShape, Rectangle, Ramp, Cosine, Spike, Concave, Discrete (x y
+pairs) as they are;
 Bell (center, width, slope) -> bell ``(width, slope, center)``; Sigmoid (inflection,
 slope) -> sigmoid ``(slope, inflection)``; SigmoidDifference and SigmoidProduct (left,
 rising, falling, right) -> ``(rising, left, falling, right)``; Sugeno outputs Constant
 and Linear (one coefficient per input, then a constant). A trailing height parameter
 is accepted when it is 1. Infinite parameters (our open shoulders) are ``-inf``/``inf``.
 
-Operators: Minimum / AlgebraicProduct (conjunction, implication), Maximum /
-AlgebraicSum (disjunction), Maximum / AlgebraicSum / UnboundedSum (aggregation);
-``none`` where unused. Defuzzifiers: Centroid, Bisector, MeanOfMaximum,
-SmallestOfMaximum, LargestOfMaximum with a resolution N (fuzzylite samples the midpoints
-of N cells: ``grid="midpoints"``, ``resolution=N``; default 100); WeightedAverage and
-WeightedSum (TakagiSugeno or Automatic) for Sugeno systems. (fuzzylite's Bisector and
-MeanOfMaximum search the samples differently from ours and may differ by a cell.)
-fuzzylite 5's ``activation: Minimum`` / ``accumulation: Maximum`` spellings of
-implication and aggregation are read too.
+Operators: every fuzzylite t-norm (Minimum, AlgebraicProduct, BoundedDifference,
+DrasticProduct, EinsteinProduct, HamacherProduct, NilpotentMinimum) as conjunction or
+implication and every s-norm (Maximum, AlgebraicSum, BoundedSum, DrasticSum,
+EinsteinSum, HamacherSum, NilpotentMaximum, NormalizedSum, UnboundedSum) as
+disjunction or aggregation (``fuzzyjax.norms``); ``none`` where unused.
+
+Hedges: ``not``, ``very``, ``somewhat``, ``seldom``, ``extremely``
+(``fuzzyjax.hedges``) before a term in premises, and all but ``not`` in conclusions,
+where fuzzylite qualifies the rule's activation and carries a conclusion's hedges to
+the conclusions after it: ``then a is very x and b is y`` gives ``b`` very's
+activation too. ``load_fll`` reads that into each conclusion's own hedges
+(``Rule.consequent_hedges``) and ``save_fll`` writes the conclusions fewest hedges
+first so that fuzzylite reads the same back (refusing a rule where no order does).
+
+Defuzzifiers: Centroid, Bisector, MeanOfMaximum, SmallestOfMaximum, LargestOfMaximum
+with a resolution N (fuzzylite samples the midpoints of N cells: ``grid="midpoints"``,
+``resolution=N``; default 100); WeightedAverage and WeightedSum (TakagiSugeno or
+Automatic) for Sugeno systems. (fuzzylite's Bisector and MeanOfMaximum search the
+samples differently from ours and may differ by a cell.) fuzzylite 5's ``activation:
+Minimum`` / ``accumulation: Maximum`` spellings of implication and aggregation are read
+too.
 
 Default values: ``default: nan`` (fuzzylite: NaN when no rule fires) loads as our
 midpoint default, since our outputs are never NaN; ``save_fll`` always writes the
@@ -56,14 +69,12 @@ range widened by half a step on each side, over which fuzzylite's ``N`` cell mid
 are exactly our ``N`` points, and a ``# fuzzyjax: grid=endpoints lo=.. hi=..``
 comment from which ``load_fll`` restores the original range.
 
-Refused when loading (with the file, line and feature named): hedges other than
-``not`` (very, somewhat, seldom, extremely, any), rules mixing ``and`` and ``or``,
-outputs used as inputs (chained engines), per-output differences in defuzzifier,
-resolution or aggregation, terms we lack (Discrete, Binary, Function, ...), a height
-other than 1, other norms (Einstein, Hamacher, Drastic, Bounded, Nilpotent, ...),
-activation methods other than General, lock-previous, lock-range on inputs or Sugeno
-outputs, disabled variables or rule blocks. Refused when saving: parameters that break
-a shape's rules.
+Refused when loading (with the file, line and feature named): the ``any`` hedge,
+rules mixing ``and`` and ``or``, outputs used as inputs (chained engines), per-output
+differences in defuzzifier, resolution or aggregation, terms we lack (Binary,
+Function, ...), a height other than 1, activation methods other than General,
+lock-previous, lock-range on inputs or Sugeno outputs, disabled variables or rule
+blocks. Refused when saving: parameters that break a shape's rules.
 
 Names: fuzzylite reads identifiers only, so ``save_fll`` writes each name through
 ``fll_identifier`` (a documented, deterministic mangling, unique in its scope) and
