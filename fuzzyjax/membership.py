@@ -50,6 +50,9 @@ discrete           ``(x1, y1, ..., xn, yn)``  linear between the points (``x``
                                               non-decreasing), ``y1`` below ``x1``,
                                               ``yn`` above ``xn`` (fuzzylite
                                               Discrete)
+binary             ``(start, direction)``     1 from ``start`` on towards
+                                              ``direction`` (either side), else 0
+                                              (fuzzylite Binary)
 constant           ``(c,)``                   Sugeno consequent ``c``
 linear             ``(k_1, ..., k_n, c)``     Sugeno consequent ``k . x + c``
 ================== ========================== ======================================
@@ -369,3 +372,15 @@ def discrete(x, points):
 
 
 SHAPES["discrete"] = Shape(discrete, ("x", "y"), False, variadic=True)
+
+
+def binary(x, start, direction):
+    """fuzzylite's Binary: 1 on ``[start, inf)`` when ``direction > start``, on
+    ``(-inf, start]`` when ``direction < start``; 0 elsewhere (and everywhere when
+    ``direction == start``). A step: its derivatives are 0."""
+    up = (direction > start) & (x >= start)
+    down = (direction < start) & (x <= start)
+    return jnp.where(up | down, 1.0, 0.0)
+
+
+SHAPES["binary"] = Shape(binary, ("start", "direction"), False)

@@ -335,7 +335,8 @@ def test_truncated_file_names_the_end_and_what_was_expected():
         ("Gaussian 10.000 1.500", "Gaussian 10 1.5 0.5", "height 0.5"),
         ("tip is average with", "tip is medium with", "no term 'medium'"),
         ("service is good then", "servce is good then", "no input variable 'servce'"),
-        ("service is good then", "service is very good then", "hedge 'very'"),
+        ("service is good then", "service is any good then", "hedge 'any'"),
+        ("service is good then", "service is slightly good then", "'slightly'"),
         ("service is good then", "service is any then", "hedge 'any'"),
         ("then tip is cheap", "then tip is not cheap", "in a consequent"),
         (

@@ -1,6 +1,6 @@
-"""fuzzylite's norms (fuzzyjax.norms) and Discrete terms, against pyfuzzylite as the
-oracle: each function of two degrees, whole engines that use them as AND, OR,
-implication and aggregation, gradients, and the C export's refusal."""
+"""fuzzylite's norms (fuzzyjax.norms) and Discrete and Binary terms, against
+pyfuzzylite as the oracle: each function of two degrees, whole engines that use them
+as AND, OR, implication and aggregation, gradients, and the C export's refusal."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ import fuzzyjax as fj
 from fuzzyjax.io import dumps_c
 from fuzzyjax.io import fll as fllio
 from fuzzyjax.io._fll_format import _SNORMS, _TNORMS
-from fuzzyjax.membership import discrete
+from fuzzyjax.membership import binary, discrete
 from fuzzyjax.norms import SNORMS, TNORMS
 
 NORMS = {**{n: TNORMS[n] for n in TNORMS}, **{n: SNORMS[n] for n in SNORMS}}
@@ -108,6 +108,21 @@ def test_discrete_gradients_are_finite_everywhere():
     assert np.isfinite(g_x).all() and np.isfinite(g_p).all()
 
 
+def test_binary_matches_fuzzylite():
+    rng = np.random.default_rng(4)
+    for start, direction in [(0.5, 2.0), (0.5, -3.0), (1.0, 1.0), (-2.0, 9.0)]:
+        theirs = fl.Binary("b", start, direction)
+        x = np.concatenate([rng.uniform(-5, 5, 50), [start, -np.inf, np.inf]])
+        expected = np.array([theirs.membership(v) for v in x])
+        np.testing.assert_array_equal(
+            binary(jnp.asarray(x), start, direction), expected
+        )
+        g = jax.vmap(jax.grad(binary, argnums=(0, 1, 2)), in_axes=(0, None, None))(
+            jnp.asarray(x, jnp.float32), start, direction
+        )
+        assert all(np.isfinite(np.asarray(part)).all() for part in g)
+
+
 def test_discrete_terms_are_checked():
     with pytest.raises(ValueError, match="points of 2 numbers"):
         fj.Term("d", "discrete", (0.0, 1.0, 2.0))
@@ -137,6 +152,7 @@ def engine_system(tnorm, snorm):
             fj.Term("low", "discrete", (0.0, 1.0, 2.0, 0.8, 6.0, 0.0)),
             fj.Term("mid", "triangle", (2.0, 5.0, 8.0)),
             fj.Term("high", "gaussian", (10.0, 3.0)),
+            fj.Term("far", "binary", (8.5, 10.0)),
         ),
     )
     z = fj.Variable(
@@ -163,6 +179,7 @@ def engine_system(tnorm, snorm):
         "if x is high and z is not c then y is large",
         "if x is mid and z is c then y is large with 0.7",
         "if x is low or z is c then y is medium",
+        "if x is far then y is small with 0.4",
     ]
     return fj.FuzzySystem(
         (x, z),
@@ -232,7 +249,11 @@ def test_engine_outputs_and_gradients_are_finite_for_inf_inputs():
     system = fj.FuzzySystem(
         inputs,
         system.outputs,
-        [r for r in system.rules if all(t != "high" for _, t, _ in r.antecedent)],
+        [
+            r
+            for r in system.rules
+            if all(t not in ("high", "far") for _, t, _ in r.antecedent)
+        ],
         and_method="hamacher_product",
         or_method="einstein_sum",
         implication="einstein_product",

@@ -313,6 +313,12 @@ class TermWriter:
             return self._spike_shape(x, p[0], p[1])
         if shape == "concave":
             return self._concave(x, p[0], p[1])
+        if shape == "binary":
+            if p[1] > p[0]:
+                return f"({x} >= {self.lit(p[0])} ? {self.lit(1)} : {self.lit(0)})"
+            if p[1] < p[0]:
+                return f"({x} <= {self.lit(p[0])} ? {self.lit(1)} : {self.lit(0)})"
+            return self.lit(0)
         if shape == "discrete":  # y1 plus one scaled flank per segment, in order
             xs, ys = p[0::2], p[1::2]
             terms = [self.lit(ys[0])]

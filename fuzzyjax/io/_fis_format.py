@@ -39,6 +39,7 @@ _MFS: dict[str, _MF] = {
     "spikemf": _MF("spike", (0, 1), matlab=False),
     "concavemf": _MF("concave", (0, 1), matlab=False),
     "discretemf": _MF("discrete", None, matlab=False),
+    "binarymf": _MF("binary", (0, 1), matlab=False),
 }
 _SHAPE_TO_MF = {mf.shape: name for name, mf in _MFS.items()}
 

@@ -28,6 +28,7 @@ _TERMS: dict[str, tuple[str, tuple[int, ...] | None]] = {
     "Spike": ("spike", (0, 1)),
     "Concave": ("concave", (0, 1)),
     "Discrete": ("discrete", None),
+    "Binary": ("binary", (0, 1)),
     "Constant": ("constant", (0,)),
     "Linear": ("linear", None),
 }

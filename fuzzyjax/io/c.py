@@ -89,6 +89,7 @@ INPUT_SHAPES = (
     "spike",
     "concave",
     "discrete",
+    "binary",
 )
 # The fields of the structure this exporter reads; a field added later must keep its
 # default value (its feature unused) for the export to go ahead.
