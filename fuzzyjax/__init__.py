@@ -8,8 +8,10 @@ The public API at a glance::
 """
 
 from . import defuzzify as defuzzify
+from . import hedges as hedges
 from . import io as io
 from . import membership as membership
+from . import norms as norms
 from . import operators as operators
 from . import presets as presets
 from . import type2 as type2

@@ -43,6 +43,8 @@ def sample_terms(variable, block: dict, values):
         ``(degrees, order)``: degrees of shape ``(N, n_terms)`` with the terms grouped
         by shape, and ``order``, the term index of each column (static).
     """
+    if not variable.terms:  # an input only Sugeno linear consequents read
+        return jnp.zeros((values.shape[0], 0), values.dtype), ()
     groups: dict[tuple[str, int], list[int]] = {}
     for k, t in enumerate(variable.terms):
         groups.setdefault((t.shape, len(t.parameters)), []).append(k)

@@ -163,6 +163,13 @@ class FuzzySystem:
     def _check_outputs(self):
         n = len(self.inputs)
         for v in self.outputs:
+            if not v.terms:
+                raise ValueError(f"output {v.name!r} has no terms")
+            if self.kind == "mamdani" and v.universe[0] == v.universe[1]:
+                raise ValueError(
+                    f"Mamdani output {v.name!r}: universe {v.universe} has no width "
+                    "to defuzzify over"
+                )
             for t in v.terms:
                 if self.kind == "mamdani" and t.shape not in SHAPES:
                     raise ValueError(

@@ -122,6 +122,11 @@ class Term:
 class Variable:
     """A linguistic variable with a universe ``(lo, hi)`` and its terms.
 
+    An input may have no terms (its value then reaches only Sugeno ``linear``
+    consequents) and a universe of one point (``lo == hi``, as fuzzylite allows:
+    inputs are not clipped); ``FuzzySystem`` refuses outputs without terms and
+    Mamdani outputs of one point (their grid would have no width).
+
     ``unit`` (e.g. ``"mm"``) is shown in plot labels; ``.fis`` and ``.fll`` have no
     place for it, so the files do not carry it.
     """
@@ -145,9 +150,9 @@ class Variable:
                 f"variable {self.name!r}: universe must be (lo, hi), two numbers; got "
                 f"{self.universe!r}"
             ) from None
-        if not (math.isfinite(lo) and math.isfinite(hi)) or lo >= hi:
+        if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
             raise ValueError(
-                f"variable {self.name!r}: universe ({lo}, {hi}) needs finite lo < hi"
+                f"variable {self.name!r}: universe ({lo}, {hi}) needs finite lo <= hi"
             )
         object.__setattr__(self, "universe", (lo, hi))
         if self.terms is None or isinstance(self.terms, (str, Term)):
@@ -156,8 +161,6 @@ class Variable:
                 f"{self.terms!r}"
             )
         object.__setattr__(self, "terms", tuple(self.terms))
-        if not self.terms:
-            raise ValueError(f"variable {self.name!r} has no terms")
         for t in self.terms:
             if not isinstance(t, Term):
                 raise ValueError(f"variable {self.name!r}: {t!r} is not a Term")

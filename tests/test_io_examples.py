@@ -48,20 +48,17 @@ REFUSED = {
         "at least one input index",
     ),
     "takagi-sugeno/approximation": ("lock-previous", "'function' is not supported"),
-    "takagi-sugeno/matlab/juggler": ("finite lo < hi", "finite lo < hi"),
-    "takagi-sugeno/matlab/slcp1": ("has no terms", "needs at least one membership"),
-    "takagi-sugeno/matlab/slcpp1": ("has no terms", "needs at least one membership"),
-    "takagi-sugeno/matlab/sltbu_fl": ("has no terms", "needs at least one membership"),
 }
 WHY = {
     "mamdani/Laundry": "chained outputs (an output in a premise)",
     "mamdani/SimpleDimmerChained": "chained outputs, per-output resolutions",
     "mamdani/SimpleDimmerInverse": "chained outputs, per-output resolutions",
     "takagi-sugeno/approximation": "Function terms, lock-previous, 'any' hedge",
-    "takagi-sugeno/matlab/juggler": "an output range of zero width",
-    "takagi-sugeno/matlab/slcp1": "inputs without terms (used only by Linear)",
-    "takagi-sugeno/matlab/slcpp1": "inputs without terms (used only by Linear)",
-    "takagi-sugeno/matlab/sltbu_fl": "inputs without terms (used only by Linear)",
+}
+# Engines whose .fis twin means something else: fuzzylite's .fis export kept rules
+# by index where the .fll rules name a term that several share (the first counts).
+TWINS_DIFFER = {
+    "takagi-sugeno/matlab/juggler": "nine output terms named 'out1mf'",
 }
 FUZZYLITE_ACTIVATION_TOLERANCE = 1e-6
 # Largest |ours - table| as a fraction of the output range, where it exceeds 1e-6:
@@ -110,7 +107,11 @@ def test_example(name, record_property):
         twin = replace(
             twin, implication=system.implication, aggregation=system.aggregation
         )
-    assert twin == system
+    if name in TWINS_DIFFER:
+        assert (twin.inputs, twin.outputs) == (system.inputs, system.outputs)
+        assert twin.rules != system.rules
+    else:
+        assert twin == system
 
     header, table = read_fld(fld)
     assert header == [*system.input_names, *system.output_names]
@@ -126,6 +127,7 @@ def test_example(name, record_property):
     defaults = np.broadcast_to(system.default_values(), ours.shape)
     np.testing.assert_array_equal(ours[nan], defaults[nan])
     span = np.array([v.universe[1] - v.universe[0] for v in system.outputs])
+    span = np.where(span > 0, span, 1.0)  # juggler's output range is one point
     error = np.where(nan, 0.0, np.abs(ours - expected)) / span
     record_property("max_abs_error", float(np.nanmax(np.abs(ours - expected))))
     record_property("nan_rows", int(nan.any(axis=1).sum()))

@@ -230,7 +230,7 @@ def test_num_mfs_disagreeing_with_the_mfs():
         ("2 0, 2 (1) : 1", "2 0, 2 (1.5) : 1", "weight must be in [0, 1]"),
         ("2 0, 2 (1) : 1", "2 0 1, 2 (1) : 1", "needs 2 input and 1 output"),
         ("2 0, 2 (1) : 1", "0 0, 2 (1) : 1", "at least one input index"),
-        ("Range=[0 30]", "Range=[30 0]", "finite lo < hi"),
+        ("Range=[0 30]", "Range=[30 0]", "finite lo <= hi"),
         ("[0 5 10]", "[5 0 10]", "non-decreasing"),
         ("NumInputs=2", "NumInputs=two", "whole number"),
         ("DefuzzMethod='centroid'", "Defuzz='centroid'", "unknown key 'defuzz'"),

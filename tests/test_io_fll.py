@@ -352,10 +352,9 @@ def test_truncated_file_names_the_end_and_what_was_expected():
         ("accumulation: Maximum", "accumulation: Minimum", "'Minimum'"),
         ("lock-previous: false", "lock-previous: true", "lock-previous"),
         ("  range: 0 10", "  range: 0 10\n  lock-range: true", "lock-range"),
-        ("  range: 0 10", "  range: 10 0", "finite lo < hi"),
+        ("  range: 0 10", "  range: 10 0", "finite lo <= hi"),
         ("  range: 0 10", "  range: 0 10\n  enabled: false", "disabled input 'food'"),
         ("  range: 0 10", "  range: 0 10\n  colour: red", "'colour' is not a key"),
-        ("term: delicious Trapezoid 7", "term: rancid Trapezoid 7", "two terms named"),
         ("Trapezoid 7 9 inf inf", "Trapezoid 9 7 inf inf", "non-decreasing"),
         ("term: cheap Triangle", "term: cheap Constant 5 #", "Takagi-Sugeno output"),
         ("activation: Minimum", "activation: Highest 2", "activation 'Highest 2'"),
@@ -368,6 +367,20 @@ def test_bad_input_names_the_line(old, new, expected):
     assert expected in e.reason
     last_new_line = new.split("\n")[-1].split("#")[0].strip()
     assert e.line == line_of(text, last_new_line)
+
+
+def test_two_terms_of_one_name_load_and_rules_find_the_first():
+    """As in fuzzylite: the later term keeps the name as its label."""
+    text = HAND_WRITTEN.replace(
+        "term: delicious Trapezoid 7", "term: rancid Trapezoid 7"
+    )
+    system, _ = fllio.loads(text)
+    food = system.inputs[1]
+    assert food.term_names == ("rancid", "rancid (2)")
+    assert [t.label for t in food.terms] == ["rancid", "rancid"]
+    clauses = [c for r in system.rules for c in r.antecedent if c[0] == "food"]
+    assert clauses and all(term == "rancid" for _, term, _ in clauses)
+    assert fllio.loads(fllio.dumps(system, system.init_params()))[0] == system
 
 
 def test_chained_engines_and_per_output_defuzzifiers_are_refused():

@@ -145,8 +145,8 @@ def test_unknown_variable_in_rule_is_named():
 
 
 def test_bad_universe_and_terms():
-    with pytest.raises(ValueError, match="variable 'v': universe .* lo < hi"):
-        fj.Variable("v", (1.0, 1.0), (fj.Term("a", "triangle", (0, 1, 2)),))
+    with pytest.raises(ValueError, match="variable 'v': universe .* lo <= hi"):
+        fj.Variable("v", (1.0, 0.5), (fj.Term("a", "triangle", (0, 1, 2)),))
     with pytest.raises(ValueError, match="term 'a': a triangle takes 3 parameters"):
         fj.Term("a", "triangle", (0, 1))
     with pytest.raises(

@@ -67,8 +67,10 @@ class _Reader(_Grammar):
         universe = self.array(r_value, r_line, f"Range of {name!r}")
         if len(universe) != 2:
             self.fail(r_line, f"Range of {name!r} needs 2 numbers [lo hi]")
-        if not (all(math.isfinite(u) for u in universe) and universe[0] < universe[1]):
-            self.fail(r_line, f"Range of {name!r} needs finite lo < hi, got {universe}")
+        if not (all(math.isfinite(u) for u in universe) and universe[0] <= universe[1]):
+            self.fail(
+                r_line, f"Range of {name!r} needs finite lo <= hi, got {universe}"
+            )
         n_value, n_line = self.required(s, "nummfs", header)
         n_mfs = self.integer(n_value, n_line, "NumMFs")
         mf_keys = {}
@@ -97,7 +99,7 @@ class _Reader(_Grammar):
                     self.fail_end(reason)
                 self.fail(s.last_line, reason)
             terms.append(self.term(*mf_keys[k], k, name, label, kind, n_inputs))
-        if not terms:
+        if not terms and label == "Output":
             self.fail(n_line, f"{name!r} needs at least one membership function")
         # MATLAB allows two MFs with one name (rules use indices): the label stays,
         # the key of the later one gets its index (variable.unique_names).

@@ -104,8 +104,8 @@ class _Grammar:
         if len(lo_hi) != 2:
             self.fail(line, f"range needs 2 numbers 'lo hi', got {value!r}")
         lo, hi = lo_hi
-        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-            self.fail(line, f"range needs finite lo < hi, got {value!r}")
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
+            self.fail(line, f"range needs finite lo <= hi, got {value!r}")
         return lo, hi
 
     def norm(self, block: _Block, keys, table: dict, what: str):

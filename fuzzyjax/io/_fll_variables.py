@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 
-from ..variable import Term, Variable
+from ..variable import Term, Variable, unique_names
 from ._fll_format import (
     _INTEGRAL,
     _TERMS,
@@ -15,7 +15,6 @@ from ._fll_format import (
 )
 from ._fll_grammar import _Block, _Grammar
 from .common import (
-    first_repeat,
     parse_number,
 )
 
@@ -41,18 +40,20 @@ class _Variables(_Grammar):
                 "supported",
             )
         universe = self.universe(block)
-        if not block.terms:
+        if not block.terms and label == "output":
             self.fail(block.line, f"{label} {name!r} has no terms")
         terms = [
             self.term(line, text, name, label, kind, n_inputs)
             for line, text, _ in block.terms
         ]
-        repeat = first_repeat(t.name for t in terms)
-        if repeat:
-            k, _ = repeat
-            self.fail(
-                block.terms[k][0], f"{name!r} has two terms named {terms[k].name!r}"
-            )
+        # fuzzylite keeps two terms of one name, and a rule naming it finds the
+        # first: the later one keeps the name as its label under a key of its own
+        # (variable.unique_names), so the rules' names select the first.
+        keys = unique_names(t.name for t in terms)
+        terms = [
+            t if k == t.name else Term(k, t.shape, t.parameters, t.name)
+            for k, t in zip(keys, terms, strict=True)
+        ]
         return Variable(name, universe, tuple(terms))
 
     def originals(self, block: _Block, v: Variable):
@@ -62,7 +63,8 @@ class _Variables(_Grammar):
         terms = []
         for t, (_, _, options) in zip(v.terms, block.terms, strict=True):
             name = options.get("name", t.name)
-            terms.append(Term(name, t.shape, t.parameters, options.get("label", name)))
+            label = options.get("label", name if "name" in options else t.label)
+            terms.append(Term(name, t.shape, t.parameters, label))
             renamed[t.name] = name
         try:
             v = Variable(block.options.get("name", v.name), v.universe, tuple(terms))

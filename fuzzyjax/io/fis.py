@@ -31,11 +31,13 @@ The format, as MATLAB's ``writefis`` writes it::
 Names are any text in single quotes (spaces, punctuation, accents); two MFs of one
 variable may share a name (the later one's key gets its index, see
 ``fuzzyjax.variable.unique_names``; the name stays its label), and an input may share
-its name with an output. A ``%`` comment may follow a value or a section header.
-Files are read as UTF-8 (with or without a byte-order mark), UTF-16 with a byte-order
-mark, else cp1252. ``NumRules`` that disagrees with the rules present gives a
-``FisWarning`` and the rules present are used, as MATLAB's ``readfis`` does. Variable
-units are not written (the format has no place for them).
+its name with an output. An input may have ``NumMFs=0`` (read by ``linear`` consequents
+only) and a ``Range`` of one point (``[0 0]``; not for a Mamdani output). A ``%``
+comment may follow a value or a section header. Files are read as UTF-8 (with or without
+a byte-order mark), UTF-16 with a byte-order mark, else cp1252. ``NumRules`` that
+disagrees with the rules present gives a ``FisWarning`` and the rules present are used,
+as MATLAB's ``readfis`` does. Variable units are not written (the format has no place
+for them).
 
 A rule line has one membership-function index per input (``0`` = don't care, a
 negative index = NOT), a comma, one index per output (``0`` = no consequent), the weight

@@ -76,6 +76,11 @@ Function, ...), a height other than 1, activation methods other than General,
 lock-previous, lock-range on inputs or Sugeno outputs, disabled variables or rule
 blocks. Refused when saving: parameters that break a shape's rules.
 
+Two terms of one variable may share a name, as in fuzzylite: a rule naming it finds
+the first, and the later one keeps the name as its label under a key of its own
+(``fuzzyjax.variable.unique_names``). An input may have no terms, and a range may be
+one point (``range: 0 0``; not for a Mamdani output).
+
 Names: fuzzylite reads identifiers only, so ``save_fll`` writes each name through
 ``fll_identifier`` (a documented, deterministic mangling, unique in its scope) and
 keeps the original name, and a term's label, in a ``# fuzzyjax: name="..."
