@@ -7,6 +7,7 @@ The public API at a glance::
     y = fj.evaluate(system, params, x)      # x[..., n_inputs] -> y[..., n_outputs]
 """
 
+from . import activation as activation
 from . import defuzzify as defuzzify
 from . import hedges as hedges
 from . import io as io

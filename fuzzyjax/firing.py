@@ -27,6 +27,7 @@ import numpy as np
 
 from . import hedges
 from . import operators as op
+from .activation import GENERAL, activate
 from .membership import membership
 from .norms import SNORMS, TNORMS
 from .system import FuzzySystem
@@ -192,6 +193,8 @@ def _strength_columns(system: FuzzySystem, inputs: dict, weights, x):
 
 def _activations_by_columns(system: FuzzySystem, inputs: dict, weights, x):
     columns = _strength_columns(system, inputs, clipped_weights(weights), x)
+    if system.activation != GENERAL:  # a function of all the rules' strengths
+        columns = list(activate(system.activation, jnp.stack(columns, axis=-1)).T)
     result = []
     for o in range(len(system.outputs)):
         acts = []
@@ -272,7 +275,7 @@ def _concluded(system: FuzzySystem, o: int, strength):
 
 
 def _activations_by_matrix(system: FuzzySystem, inputs: dict, weights, x):
-    strengths = rule_strengths(system, inputs, weights, x)
+    strengths = activate(system.activation, rule_strengths(system, inputs, weights, x))
     result = []
     for o in range(len(system.outputs)):
         strength = _concluded(system, o, strengths)

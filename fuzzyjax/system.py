@@ -21,6 +21,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import operators
+from .activation import GENERAL, Activation
 from .defuzzify import MAMDANI_DEFUZZIFIERS, SUGENO_DEFUZZIFIERS
 from .membership import SHAPES, SUGENO_SHAPES
 from .rules import Rule, parse_rule
@@ -73,6 +74,9 @@ class FuzzySystem:
         defaults: per output, the value when no rule fires; ``None`` means the
             universe's midpoint.
         name: a label for plots and files.
+        activation: which rules fire and with what degree
+            (``fuzzyjax.activation.Activation``, or its method's name); default
+            ``"general"``, every rule with its strength.
     """
 
     inputs: tuple[Variable, ...]
@@ -88,6 +92,7 @@ class FuzzySystem:
     grid: str = "endpoints"
     defaults: tuple[float | None, ...] | None = None
     name: str = "fuzzy"
+    activation: Activation = GENERAL
 
     def __post_init__(self):
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
@@ -98,6 +103,12 @@ class FuzzySystem:
                     f"{label} must be a sequence (a list or tuple), got {value!r}"
                     + (": wrap the single rule in a list" if label == "rules" else "")
                 )
+        if isinstance(self.activation, str):
+            set_("activation", Activation(self.activation))
+        if not isinstance(self.activation, Activation):
+            raise ValueError(
+                f"activation {self.activation!r} is not a fuzzyjax Activation"
+            )
         set_("inputs", tuple(self.inputs))
         set_("outputs", tuple(self.outputs))
         set_(

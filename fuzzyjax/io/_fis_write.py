@@ -117,6 +117,11 @@ def dumps(system: FuzzySystem, params: Params, *, fuzzylite_mfs: bool = False) -
                 f"output {v.name!r} has default {value:g} where no rule fires; .fis "
                 f"has no default (MATLAB returns the range midpoint {v.midpoint:g})"
             )
+    if s.activation.method != "general":
+        _refuse(
+            f"activation {s.activation.method!r}: .fis has no activation methods "
+            "(every rule fires)"
+        )
     lines = []
     if s.kind == "mamdani":
         lines.append(f"% fuzzyjax: resolution={s.resolution} grid={s.grid}")

@@ -55,6 +55,15 @@ _SNORMS = {
     "UnboundedSum": "sum",
 }
 _AGGREGATIONS = _SNORMS
+_ACTIVATIONS = {
+    "General": "general",
+    "Proportional": "proportional",
+    "Threshold": "threshold",
+    "First": "first",
+    "Last": "last",
+    "Highest": "highest",
+    "Lowest": "lowest",
+}
 _INTEGRAL = {
     "Centroid": "centroid",
     "Bisector": "bisector",

@@ -6,11 +6,12 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
+from ..activation import GENERAL, Activation
 from ..hedges import HEDGES as SUPPORTED_HEDGES
 from ..rules import Rule
 from ..system import FuzzySystem, Params
 from ..variable import Variable
-from ._fll_format import _AGGREGATIONS, _SNORMS, _TNORMS, HEDGES
+from ._fll_format import _ACTIVATIONS, _AGGREGATIONS, _SNORMS, _TNORMS, HEDGES
 from ._fll_grammar import _split
 from ._fll_variables import _Variables
 from .common import (
@@ -271,8 +272,45 @@ class _Reader(_Variables):
             rules,
         )
 
+    def activation(self, value: str, line: int) -> Activation:
+        """fuzzylite's ``activation: Name [parameters]``."""
+        words = value.split()
+        name, rest = (words[0], words[1:]) if words else ("", [])
+        if name not in _ACTIVATIONS:
+            self.fail(
+                line,
+                f"activation {value!r} is not supported (supported: "
+                f"{', '.join(_ACTIVATIONS)})",
+            )
+        method = _ACTIVATIONS[name]
+        fields = {
+            "threshold": ("comparison", "threshold"),
+            "first": ("rules", "threshold"),
+            "last": ("rules", "threshold"),
+            "highest": ("rules",),
+            "lowest": ("rules",),
+        }.get(method, ())
+        if len(rest) > len(fields):
+            self.fail(line, f"activation {name} takes {len(fields)} parameters")
+        settings = {}
+        for field, word in zip(fields, rest, strict=False):
+            try:
+                if field == "rules":
+                    settings[field] = int(word)
+                elif field == "threshold":
+                    settings[field] = parse_number(word)
+                else:
+                    settings[field] = word
+            except ValueError:
+                self.fail(line, f"activation {name}: {field} {word!r} is not valid")
+        try:
+            return Activation(method, **settings)
+        except ValueError as e:
+            self.fail(line, str(e))
+
     def operators(self, rule_blocks, kind) -> dict:
         settings = []
+        activations = []
         for rb in rule_blocks:
             if not self.boolean(rb, "enabled", True):
                 self.fail(
@@ -283,12 +321,8 @@ class _Reader(_Variables):
                 value, line = rb.keys["activation"]
                 if value in _TNORMS and "implication" not in rb.keys:
                     implication_keys = ("activation",)  # fuzzylite 5
-                elif (value.split() or [""])[0] != "General":
-                    self.fail(
-                        line,
-                        f"activation {value!r} is not supported (only General: "
-                        "every rule fires)",
-                    )
+                else:
+                    activations.append((self.activation(value, line), line))
             conj = self.norm(rb, ("conjunction",), _TNORMS, "conjunction")
             disj = self.norm(rb, ("disjunction",), _SNORMS, "disjunction")
             imp = self.norm(rb, implication_keys, _TNORMS, "implication")
@@ -312,7 +346,17 @@ class _Reader(_Variables):
                         f"RuleBlocks with different operators ({key}: {value!r} here, "
                         f"{used[key][0]!r} on line {used[key][1]}) are not supported",
                     )
-        return {key: value for key, (value, _) in used.items()}
+        methods = {key: value for key, (value, _) in used.items()}
+        chosen = {a for a, _ in activations}
+        if chosen - {GENERAL} and (len(chosen) > 1 or len(rule_blocks) > 1):
+            self.fail(
+                activations[-1][1],
+                "an activation other than General over several RuleBlocks (fuzzylite "
+                "activates each block apart) is not supported",
+            )
+        if chosen:
+            methods["activation"] = chosen.pop()
+        return methods
 
 
 def loads(text: str, source: str = "<string>") -> tuple[FuzzySystem, Params]:

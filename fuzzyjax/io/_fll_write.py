@@ -9,6 +9,7 @@ from ..rules import Rule
 from ..system import FuzzySystem, Params
 from ..variable import Term, Variable
 from ._fll_format import (
+    _ACTIVATIONS,
     _AGGREGATIONS,
     _INTEGRAL,
     _SHAPE_TO_TERM,
@@ -61,6 +62,17 @@ def _term_line(v: Variable, t: Term, label: str, written: str) -> str:
             values[theirs] = t.parameters[ours]
     text = " ".join(number(x) for x in values)
     return f"  term: {written} {type_} {text}{_kept(t.name, written, t.label)}"
+
+
+def _activation_text(a) -> str:
+    name = _inverse(_ACTIVATIONS, a.method, "activation")
+    if a.method == "threshold":
+        return f"{name} {a.comparison} {number(a.threshold)}"
+    if a.method in ("first", "last"):
+        return f"{name} {a.rules} {number(a.threshold)}"
+    if a.method in ("highest", "lowest"):
+        return f"{name} {a.rules}"
+    return name
 
 
 def _rule_text(rule: Rule, ins: dict, outs: dict) -> str:
@@ -169,7 +181,7 @@ def dumps(system: FuzzySystem, params: Params) -> str:
         f"  conjunction: {_inverse(_TNORMS, s.and_method, 'and_method')}",
         f"  disjunction: {_inverse(_SNORMS, s.or_method, 'or_method')}",
         f"  implication: {implication}",
-        "  activation: General",
+        f"  activation: {_activation_text(s.activation)}",
     ]
     lines += [f"  rule: {_rule_text(r, ins, outs)}" for r in s.rules]
     return "\n".join(lines) + "\n"

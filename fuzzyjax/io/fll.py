@@ -43,6 +43,9 @@ implication and every s-norm (Maximum, AlgebraicSum, BoundedSum, DrasticSum,
 EinsteinSum, HamacherSum, NilpotentMaximum, NormalizedSum, UnboundedSum) as
 disjunction or aggregation (``fuzzyjax.norms``); ``none`` where unused.
 
+Activation (``fuzzyjax.activation``): General, Proportional, Threshold (comparison
+and value), First and Last (rules, threshold), Highest and Lowest (rules).
+
 Hedges: ``not``, ``very``, ``somewhat``, ``seldom``, ``extremely``
 (``fuzzyjax.hedges``) before a term in premises, and all but ``not`` in conclusions,
 where fuzzylite qualifies the rule's activation and carries a conclusion's hedges to
@@ -69,10 +72,10 @@ range widened by half a step on each side, over which fuzzylite's ``N`` cell mid
 are exactly our ``N`` points, and a ``# fuzzyjax: grid=endpoints lo=.. hi=..``
 comment from which ``load_fll`` restores the original range.
 
-Refused when loading (with the file, line and feature named): the ``any`` hedge,
-rules mixing ``and`` and ``or``, outputs used as inputs (chained engines), per-output
-differences in defuzzifier, resolution or aggregation, terms we lack (Binary,
-Function, ...), a height other than 1, activation methods other than General,
+Refused when loading (with the file, line and feature named): the ``any`` hedge, rules
+mixing ``and`` and ``or``, outputs used as inputs (chained engines), per-output
+differences in defuzzifier, resolution or aggregation, terms we lack (Binary, Function,
+...), a height other than 1, an activation other than General over several RuleBlocks,
 lock-previous, lock-range on inputs or Sugeno outputs, disabled variables or rule
 blocks. Refused when saving: parameters that break a shape's rules.
 

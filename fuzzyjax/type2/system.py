@@ -93,6 +93,11 @@ class Type2System:
                 f"system {self.base.name!r} is {self.base.kind}: interval type-2 "
                 "inference here is Mamdani"
             )
+        if self.base.activation.method != "general":
+            raise ValueError(
+                f"system {self.base.name!r} has {self.base.activation.method} "
+                "activation; interval type-2 firing here activates every rule"
+            )
         if any(r.hedges or r.consequent_hedges for r in self.base.rules):
             raise ValueError(
                 f"system {self.base.name!r} has rules with hedges; interval type-2 "
