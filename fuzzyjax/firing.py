@@ -212,13 +212,15 @@ def _activations_by_columns(system: FuzzySystem, inputs: dict, weights, x):
 # ------------------------------------------------------------- matrix formulation
 
 
-def _clause_matrix(system: FuzzySystem, i: int, order) -> tuple[np.ndarray, np.ndarray]:
+def _clause_matrix(
+    system: FuzzySystem, i: int, order, clauses: dict
+) -> tuple[np.ndarray, np.ndarray]:
     """Static ``(select, offset)``: ``degrees @ select + offset`` is the degree of each
     rule's clause on input ``i``: ``d``, ``1 - d`` (NOT), or the connective's neutral
     element where the rule does not test the input. Exact: one +-1 entry per column.
+    A hedged clause reads its own column (``clauses``, from ``clause_keys``).
     """
     tables = system.tables
-    clauses = clause_keys(system)[0]
     row = {k: p for p, k in enumerate(order)}
     select = np.zeros((len(order), system.n_rules))
     offset = np.zeros(system.n_rules)
@@ -242,10 +244,11 @@ def rule_strengths(system: FuzzySystem, inputs: dict, weights, x):
         x: crisp inputs, shape ``(B, n_inputs)``.
     """
     tables = system.tables
+    clauses = clause_keys(system)[0]
     dtype = x.dtype
     strength_and = strength_or = None
     for i, (degrees, order) in enumerate(_degrees(system, inputs, x)):
-        select, offset = _clause_matrix(system, i, order)
+        select, offset = _clause_matrix(system, i, order, clauses)
         m = degrees @ jnp.asarray(select, dtype) + jnp.asarray(offset, dtype)
         missing = jnp.isnan(x[:, i : i + 1]) & (tables.antecedent[:, i] >= 0)
         m = jnp.where(missing, 0.0, m)

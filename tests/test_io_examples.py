@@ -10,7 +10,9 @@ nan``), are checked to be our midpoint default instead. Elsewhere the outputs ag
 1e-6 of the output range, except in the engines listed in ``LOOSER``: there some rules
 fire below 1e-6, which the fuzzylite that computed the tables leaves out (its
 activation tolerance) and fuzzyjax keeps; pyfuzzylite with the tolerance at 0 agrees
-with fuzzyjax (``test_differences_come_from_fuzzylites_activation_tolerance``).
+with fuzzyjax (``test_differences_come_from_fuzzylites_activation_tolerance``), and
+fuzzyjax with fuzzylite's tolerance as a threshold activation (``FUZZYLITE_GENERAL``:
+rules above 1e-6) agrees with the tables within 1e-6 there too.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ import numpy as np
 import pytest
 
 import fuzzyjax as fj
+from fuzzyjax.activation import Activation
 from fuzzyjax.io import FormatError, load_fis, load_fll
 
 ROOT = Path(__file__).parents[2] / "shared/oracles/fuzzylite-examples"
@@ -55,12 +58,10 @@ WHY = {
     "mamdani/SimpleDimmerInverse": "chained outputs, per-output resolutions",
     "takagi-sugeno/approximation": "Function terms, lock-previous, 'any' hedge",
 }
-# Engines whose .fis twin means something else: fuzzylite's .fis export kept rules
-# by index where the .fll rules name a term that several share (the first counts).
-TWINS_DIFFER = {
-    "takagi-sugeno/matlab/juggler": "nine output terms named 'out1mf'",
-}
 FUZZYLITE_ACTIVATION_TOLERANCE = 1e-6
+FUZZYLITE_GENERAL = Activation(
+    "threshold", threshold=FUZZYLITE_ACTIVATION_TOLERANCE, comparison=">"
+)
 # Largest |ours - table| as a fraction of the output range, where it exceeds 1e-6:
 # engines with Gaussian or bell tails, whose rules fire below fuzzylite's tolerance.
 LOOSER = {
@@ -107,11 +108,7 @@ def test_example(name, record_property):
         twin = replace(
             twin, implication=system.implication, aggregation=system.aggregation
         )
-    if name in TWINS_DIFFER:
-        assert (twin.inputs, twin.outputs) == (system.inputs, system.outputs)
-        assert twin.rules != system.rules
-    else:
-        assert twin == system
+    assert twin == system  # (juggler's nine 'out1mf': both rules name the first)
 
     header, table = read_fld(fld)
     assert header == [*system.input_names, *system.output_names]
@@ -133,6 +130,12 @@ def test_example(name, record_property):
     record_property("nan_rows", int(nan.any(axis=1).sum()))
     tolerance = LOOSER.get(name, 1e-6)
     assert error.max() <= tolerance, f"max error {error.max():.3g} of the range"
+    if name in LOOSER:  # with fuzzylite's activation tolerance, within 1e-6 too
+        assert system.activation.method == "general"
+        with jax.enable_x64(True):
+            ours = fj.evaluate(replace(system, activation=FUZZYLITE_GENERAL), params, x)
+        error = np.where(nan, 0.0, np.abs(np.asarray(ours) - expected)) / span
+        assert error.max() <= 1e-6, f"max error {error.max():.3g} of the range"
 
 
 def test_differences_come_from_fuzzylites_activation_tolerance(monkeypatch):

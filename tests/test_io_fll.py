@@ -369,20 +369,6 @@ def test_bad_input_names_the_line(old, new, expected):
     assert e.line == line_of(text, last_new_line)
 
 
-def test_two_terms_of_one_name_load_and_rules_find_the_first():
-    """As in fuzzylite: the later term keeps the name as its label."""
-    text = HAND_WRITTEN.replace(
-        "term: delicious Trapezoid 7", "term: rancid Trapezoid 7"
-    )
-    system, _ = fllio.loads(text)
-    food = system.inputs[1]
-    assert food.term_names == ("rancid", "rancid (2)")
-    assert [t.label for t in food.terms] == ["rancid", "rancid"]
-    clauses = [c for r in system.rules for c in r.antecedent if c[0] == "food"]
-    assert clauses and all(term == "rancid" for _, term, _ in clauses)
-    assert fllio.loads(fllio.dumps(system, system.init_params()))[0] == system
-
-
 def test_chained_engines_and_per_output_defuzzifiers_are_refused():
     chained = HAND_WRITTEN + (
         "  rule: if tip is cheap then tip is average\n"  # an output as a premise

@@ -266,3 +266,29 @@ def test_no_warning_for_a_well_formed_file():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         fisio.loads(HAND_WRITTEN_MAMDANI)
+
+
+def test_two_fll_terms_of_one_name_load_and_rules_find_the_first():
+    """As fuzzylite reads them: the later term keeps the name as its label."""
+    text = "\n".join(
+        [
+            "InputVariable: food",
+            "  range: 0 10",
+            "  term: rancid Trapezoid -inf -inf 1 3",
+            "  term: rancid Trapezoid 7 9 inf inf",
+            "OutputVariable: tip",
+            "  range: 0 30",
+            "  aggregation: Maximum",
+            "  defuzzifier: Centroid 100",
+            "  term: cheap Triangle 0 5 10",
+            "RuleBlock: rules",
+            "  implication: Minimum",
+            "  rule: if food is rancid then tip is cheap",
+        ]
+    )
+    system, _ = fllio.loads(text)
+    food = system.inputs[0]
+    assert food.term_names == ("rancid", "rancid (2)")
+    assert [t.label for t in food.terms] == ["rancid", "rancid"]
+    assert system.rules[0].antecedent == (("food", "rancid", False),)
+    assert fllio.loads(fllio.dumps(system, system.init_params()))[0] == system

@@ -44,7 +44,11 @@ EinsteinSum, HamacherSum, NilpotentMaximum, NormalizedSum, UnboundedSum) as
 disjunction or aggregation (``fuzzyjax.norms``); ``none`` where unused.
 
 Activation (``fuzzyjax.activation``): General, Proportional, Threshold (comparison
-and value), First and Last (rules, threshold), Highest and Lowest (rules).
+and value), First and Last (rules, threshold), Highest and Lowest (rules). fuzzylite's
+General leaves out rules that fire within its tolerance of 0 (1e-6 in fuzzylite 6);
+``load_fll`` keeps every rule, as MATLAB does. To reproduce fuzzylite's numbers to
+the last digits, evaluate with ``replace(system, activation=Activation("threshold",
+threshold=1e-6, comparison=">"))``.
 
 Hedges: ``not``, ``very``, ``somewhat``, ``seldom``, ``extremely``
 (``fuzzyjax.hedges``) before a term in premises, and all but ``not`` in conclusions,
