@@ -37,7 +37,7 @@ def test_the_manifest_names_every_file_and_its_origin():
 
 def test_load_fraction_of_well_formed_files():
     loaded = [r for r in WELL_FORMED if r["class"] == "loads"]
-    assert len(WELL_FORMED) >= 20
+    assert len(WELL_FORMED) >= 50
     assert len(loaded) / len(WELL_FORMED) >= 0.95
 
 
