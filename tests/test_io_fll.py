@@ -357,7 +357,8 @@ def test_truncated_file_names_the_end_and_what_was_expected():
         ("  range: 0 10", "  range: 0 10\n  colour: red", "'colour' is not a key"),
         ("Trapezoid 7 9 inf inf", "Trapezoid 9 7 inf inf", "non-decreasing"),
         ("term: cheap Triangle", "term: cheap Constant 5 #", "Takagi-Sugeno output"),
-        ("activation: Minimum", "activation: Highest 2", "activation 'Highest 2'"),
+        ("activation: Minimum", "activation: Sometimes 2", "activation 'Sometimes 2'"),
+        ("activation: Minimum", "activation: Highest two", "rules 'two' is not valid"),
     ],
 )
 def test_bad_input_names_the_line(old, new, expected):
