@@ -75,7 +75,9 @@ def check_universes(system: FuzzySystem, dtype) -> None:
             lo, hi, d = (np.asarray(u, dtype) for u in (*v.universe, default))
         with np.errstate(all="ignore"):
             width = hi - lo
-        if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi and np.isfinite(width)):
+        # (a Sugeno output is not sampled: its range may be one point, as fuzzylite's)
+        ordered = lo < hi or (system.kind == "sugeno" and lo == hi)
+        if not (np.isfinite(lo) and np.isfinite(hi) and ordered and np.isfinite(width)):
             raise ValueError(
                 f"output {v.name!r}: universe {v.universe} is not a finite lo < hi "
                 f"of finite width in {info.dtype} (largest {info.max:.3g}, resolution "

@@ -71,7 +71,7 @@ class Term:
                 )
             if any(math.isnan(p) for p in self.parameters):
                 raise ValueError(f"term {self.name!r}: parameters contain NaN")
-            if not spec.ordered:
+            if not spec.ordered and not spec.variadic:  # (points: _check_points)
                 for label, p in zip(spec.parameters, self.parameters, strict=True):
                     if not math.isfinite(p):
                         raise ValueError(
