@@ -28,6 +28,10 @@ def applies(system: FuzzySystem) -> bool:
     """Whether ``evaluate`` takes the activations relative to each output's largest."""
     if system.and_method != "product":
         return False
+    if system.activation.method != "general" or any(
+        r.hedges or r.consequent_hedges for r in system.rules
+    ):
+        return False  # hedges and activation methods act on the strengths themselves
     if system.kind == "sugeno":
         return system.defuzzifier == "weighted_average"
     return system.implication == "product" and system.aggregation in ("max", "sum")

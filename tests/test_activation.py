@@ -90,8 +90,17 @@ def engine(a: Activation):
     )
     rules = [f"if x is t{k} then y is {'ab'[k % 2]}" for k in range(5)]
     rules.append("if x is not t2 then y is a with 0.6")
+    # one setting with product AND and implication (which would otherwise take the
+    # log-space firing, relative to the largest strength)
+    product = a in (Activation("proportional"), Activation("highest", rules=2))
     return fj.FuzzySystem(
-        (x,), (y,), rules, resolution=150, grid="midpoints", activation=a
+        (x,),
+        (y,),
+        rules,
+        resolution=150,
+        grid="midpoints",
+        activation=a,
+        **(dict(and_method="product", implication="product") if product else {}),
     )
 
 

@@ -92,13 +92,15 @@ def conclusions(rule):
     return rule.antecedent, rule.hedges, sorted(parts)
 
 
-@pytest.mark.parametrize("kind", ["mamdani", "sugeno"])
+@pytest.mark.parametrize("kind", ["mamdani", "sugeno", "sugeno-product"])
 def test_engine_with_hedges_matches_pyfuzzylite(kind, monkeypatch):
     """save_fll's text run by pyfuzzylite, against fj.evaluate (float64); the
     conclusions' hedges are written so that fuzzylite's carrying of one
     conclusion's hedges to the next gives each its own."""
     monkeypatch.setattr(fl.lib, "abs_tolerance", 0.0)
-    system = hedged_system(kind)
+    system = hedged_system(kind.split("-")[0])
+    if kind == "sugeno-product":  # (not the log-space firing: hedges need degrees)
+        system = replace(system, and_method="product")
     with jax.enable_x64(True):
         params = system.init_params(jnp.float64)
         text = fllio.dumps(system, params)
