@@ -37,7 +37,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from . import closed_form, firing, log_firing
+from . import closed_form, firing, gathered, log_firing
 from . import defuzzify as dz
 from . import operators as op
 from .norms import SNORMS, TNORMS
@@ -192,11 +192,18 @@ def _grid_output(system: FuzzySystem, params: Params, activation, *, o: int, dty
     return dz.MAMDANI[system.defuzzifier](agg, z, default)
 
 
+def linear_activations(system: FuzzySystem):
+    """``firing.activations``, or its matrix form for large rule bases."""
+    return (
+        gathered.activations if system.n_rules >= gathered.LARGE else firing.activations
+    )
+
+
 def _evaluate_rows(system: FuzzySystem, params: Params, x, closed: bool = True):
     fire = (
         log_firing.relative_activations
         if log_firing.applies(system)
-        else firing.activations
+        else linear_activations(system)
     )
     acts = fire(system, params.inputs, params.rule_weights, x)
     outputs = []
@@ -306,7 +313,8 @@ def aggregated_output(system: FuzzySystem, params: Params, x) -> OutputSets:
     x = _check_input(system, x)
     check_universes(system, x.dtype)
     rows = x.reshape(-1, x.shape[-1])
-    acts = firing.activations(system, params.inputs, params.rule_weights, rows)
+    fire = linear_activations(system)
+    acts = fire(system, params.inputs, params.rule_weights, rows)
     grids, sets = [], []
     for o in range(len(system.outputs)):
         z = _output_grid(system, o, rows.dtype)

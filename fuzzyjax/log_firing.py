@@ -21,6 +21,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .firing import _degrees, clipped_weights, items, preaggregates, rule_strengths
+from .gathered import LARGE, combine
 from .system import FuzzySystem
 
 
@@ -103,6 +104,8 @@ def log_strengths(system: FuzzySystem, inputs: dict, weights, x):
 
 def _combine(system: FuzzySystem, o: int, relative):
     """The items' activations of output ``o`` from its rules' ``(B, R)`` values."""
+    if system.n_rules >= LARGE:
+        return combine(system, o, relative)
     plan = items(system, o)
     if not preaggregates(system):
         return relative[:, np.array([rules[0] for _, rules in plan])]

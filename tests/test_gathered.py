@@ -1,0 +1,92 @@
+"""Large rule bases: the matrix form of the firing (fuzzyjax.gathered) gives the
+values of the unrolled one (fuzzyjax.firing.activations), and fj.evaluate takes it
+from gathered.LARGE rules on."""
+
+from __future__ import annotations
+
+import itertools
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import fuzzyjax as fj
+from fuzzyjax import firing, gathered
+
+
+def grid_system(kind, **operators):
+    """Three inputs of four terms, every combination a rule (64 = LARGE), some
+    negated, some OR, weights below 1; each output term concluded by many rules."""
+    rng = np.random.default_rng(0)
+    inputs = tuple(
+        fj.Variable(
+            f"x{i}",
+            (0.0, 1.0),
+            tuple(
+                fj.Term(f"t{k}", "triangle", (k / 3 - 0.4, k / 3, k / 3 + 0.4))
+                for k in range(4)
+            ),
+        )
+        for i in range(3)
+    )
+    shape = "constant" if kind == "sugeno" else "triangle"
+    terms = tuple(
+        fj.Term(
+            f"c{j}",
+            shape,
+            (j / 4,) if kind == "sugeno" else (j / 4 - 0.3, j / 4, j / 4 + 0.3),
+        )
+        for j in range(5)
+    )
+    rules = tuple(
+        fj.Rule(
+            tuple(
+                (f"x{i}", f"t{k}", bool(rng.random() < 0.2))
+                for i, k in enumerate(combo)
+            ),
+            (("y", f"c{rng.integers(5)}"),),
+            "or" if rng.random() < 0.2 else "and",
+            float(rng.choice([1.0, 0.5])),
+        )
+        for combo in itertools.product(range(4), repeat=3)
+    )
+    return fj.FuzzySystem(
+        inputs, (fj.Variable("y", (0.0, 1.0), terms),), rules, kind=kind, **operators
+    )
+
+
+CASES = {
+    "mamdani-max": ("mamdani", dict()),
+    "mamdani-product-sum": (
+        "mamdani",
+        dict(
+            and_method="product",
+            or_method="probor",
+            implication="product",
+            aggregation="sum",
+        ),
+    ),
+    "mamdani-probor": ("mamdani", dict(aggregation="probor")),
+    "sugeno": ("sugeno", dict(defuzzifier="weighted_average")),
+}
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_matrix_form_equals_the_unrolled_one(name):
+    kind, operators = CASES[name]
+    system = grid_system(kind, **operators)
+    assert system.n_rules >= gathered.LARGE
+    params = system.init_params()
+    x = np.random.default_rng(1).uniform(-0.2, 1.2, (64, 3)).astype(np.float32)
+    x[3, 1] = np.nan
+    args = (system, params.inputs, params.rule_weights, jnp.asarray(x))
+    unrolled = jax.jit(firing.activations, static_argnums=0)(*args)
+    matrix = jax.jit(gathered.activations, static_argnums=0)(*args)
+    for a, b in zip(unrolled, matrix, strict=True):
+        np.testing.assert_allclose(np.asarray(b), np.asarray(a), rtol=1e-6, atol=1e-7)
+        assert np.asarray(a).max() > 0.1
+    y = np.asarray(fj.evaluate(system, params, x))
+    assert np.isfinite(y).all()
+    g = jax.grad(lambda p: fj.evaluate(system, p, x).sum())(params)
+    assert all(np.isfinite(np.asarray(leaf)).all() for leaf in jax.tree.leaves(g))
