@@ -24,7 +24,13 @@ def test_every_table_and_figure_is_written(run):
         assert (out / name).stat().st_size > 500, name
     for name in reproduce.FIGURES:
         assert (out / name).stat().st_size > 10_000, name
-    for name in ("flc_tuned.fis", "flc_tuned.fll", "flc_default.fis"):
+    for name in (
+        "flc_tuned.fis",
+        "flc_tuned.fll",
+        "flc_tuned.c",
+        "flc_tuned.h",
+        "flc_default.fis",
+    ):
         assert (out / name).is_file()
     text = (out / "tables.md").read_text()
     for heading in ("Table IV", "Table V", "Table VI", "unit of e_d"):

@@ -66,6 +66,8 @@ def test_outputs(small_run):
         "trajectories.png",
         "tuned.fis",
         "tuned.fll",
+        "tuned.c",
+        "tuned.h",
         "reduced.fis",
         "reduced.fll",
         "checkpoint.npz",

@@ -19,6 +19,12 @@ The public API at a glance::
     rules = tuning.ga.ga(32, candidates.num_genes, seed=...)     # Section 3.2
 
 The modules ``pso``, ``ga`` and ``refine`` hold the factories of the same name.
+
+Any system, against data (PSO -> refinement -> GA, with checkpoints)::
+
+    space = tuning.search_space(system, params)        # every parameter, ordered
+    cost = tuning.data_cost(system, x, y)              # scaled RMSE per output
+    result = tuning.tune(space, cost, key=0, checkpoint="run.npz", resume=True)
 """
 
 from . import checkpoint as checkpoint
@@ -28,16 +34,27 @@ from . import pso as pso
 from . import refine as refine
 from . import rulebase as rulebase
 from . import sharding as sharding
+from . import space as space
 from . import strategy as strategy
+from .data import DataCost as DataCost
+from .data import data_cost as data_cost
+from .data import split as split
 from .ga import GAHyper as GAHyper
 from .ga import GAState as GAState
+from .loop_cost import LoopCost as LoopCost
+from .loop_cost import loop_cost as loop_cost
 from .pso import PSOHyper as PSOHyper
 from .pso import PSOState as PSOState
 from .refine import RefineResult as RefineResult
+from .rule_search import RuleSearch as RuleSearch
 from .rulebase import candidates as candidates
 from .rulebase import merge_index as merge_index
 from .sharding import population_sharding as population_sharding
+from .space import SearchSpace as SearchSpace
 from .strategy import History as History
 from .strategy import Strategy as Strategy
 from .strategy import run as run
 from .strategy import run_chunk as run_chunk
+from .system_space import search_space as search_space
+from .tune import TuneResult as TuneResult
+from .tune import tune as tune

@@ -1,18 +1,22 @@
 """Atomic checkpoints of a tuning run: arrays plus a JSON header, in one ``.npz``.
 
-A checkpoint is written to a temporary file in the same folder, flushed to disk and
-then renamed over the old one (``os.replace``), so a run killed at any moment leaves
-either the previous checkpoint or the new one, never half a file. Arrays are stored
-bit for bit, so a resumed run continues from exactly the state it stopped in.
+A checkpoint is written to a temporary file of a unique name in the same folder,
+flushed to disk and then renamed over the old one (``os.replace``), so a run killed
+at any moment leaves either the previous checkpoint or the new one, never half a
+file, and two runs writing to one folder never write into each other's file.
+Arrays are stored bit for bit, so a resumed run continues from exactly the state it
+stopped in.
 
-Anything that cannot be read back (not a zip file, a missing entry, a bad header)
-raises ``CheckpointError`` with the file's name and what is wrong.
+Anything that cannot be read back (not a zip file, a missing entry, a bad header,
+an array of another shape or dtype than the state it restores) raises
+``CheckpointError`` with the file's name and what is wrong.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import tempfile
 import zipfile
 from pathlib import Path
 
@@ -36,15 +40,19 @@ def save(path, arrays: dict, header: dict) -> None:
         header: metadata, e.g. the run's configuration and stage.
     """
     path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
     record = {"format": FORMAT, "version": VERSION, **header}
     payload = {k: np.asarray(v) for k, v in arrays.items()}
     payload[HEADER] = np.frombuffer(json.dumps(record).encode("utf-8"), np.uint8)
-    with open(tmp, "wb") as f:
-        np.savez(f, **payload)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            np.savez(f, **payload)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
 
 
 def load(path) -> tuple[dict, dict]:
@@ -84,11 +92,20 @@ def pack(prefix: str, state) -> dict:
     return {f"{prefix}.{k}": np.asarray(v) for k, v in state._asdict().items()}
 
 
-def unpack(prefix: str, arrays: dict, cls, path="checkpoint"):
+def unpack(prefix: str, arrays: dict, cls, path="checkpoint", like=None):
     """The NamedTuple ``cls`` read back from ``pack``'s entries.
 
+    Args:
+        prefix: the prefix given to ``pack``.
+        arrays: the arrays of ``load``.
+        cls: the NamedTuple class.
+        path: the file's name, for messages.
+        like: optional state of ``cls`` (arrays or ``jax.ShapeDtypeStruct``)
+            whose shapes and dtypes every entry must have.
+
     Raises:
-        CheckpointError: an entry is missing.
+        CheckpointError: an entry is missing, or differs from ``like`` in shape
+            or dtype.
     """
     values = {}
     for name in cls._fields:
@@ -96,4 +113,27 @@ def unpack(prefix: str, arrays: dict, cls, path="checkpoint"):
         if key not in arrays:
             raise CheckpointError(f"{path} is corrupt: it has no {key}")
         values[name] = arrays[key]
+        if like is not None:
+            expected = getattr(like, name)
+            check_array(path, key, values[name], expected.shape, expected.dtype)
     return cls(**values)
+
+
+def check_array(path, key: str, value, shape, dtype) -> None:
+    """Refuse an entry of another shape or dtype, or with NaN where none can be.
+
+    Raises:
+        CheckpointError: naming the file, the entry and what differs.
+    """
+    value = np.asarray(value)
+    if value.shape != tuple(shape):
+        raise CheckpointError(
+            f"{path} is corrupt: {key} has shape {value.shape}, expected {tuple(shape)}"
+        )
+    if value.dtype != np.dtype(dtype):
+        raise CheckpointError(
+            f"{path} is corrupt: {key} has dtype {value.dtype}, expected "
+            f"{np.dtype(dtype)}"
+        )
+    if np.issubdtype(value.dtype, np.floating) and np.any(np.isnan(value)):
+        raise CheckpointError(f"{path} is corrupt: {key} contains NaN")

@@ -152,6 +152,7 @@ def write_outputs(run, objective, x_tuned, tuned_cost, pso_cost, rows, ga_res):
     out = run.out
     fj.io.save_fis(system, tuned_params.fuzzy, out / "tuned.fis")
     fj.io.save_fll(system, tuned_params.fuzzy, out / "tuned.fll")
+    fj.io.save_c(system, tuned_params.fuzzy, out, name="tuned")
     ga_lines = []
     if ga_res is not None:
         fitness, cands, seed, chromosome, _, _ = ga_res

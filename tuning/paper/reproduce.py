@@ -269,6 +269,7 @@ def run(argv=None) -> dict:
     )
     fj.io.save_fis(system, fuzzy_params["tuned"], out / "flc_tuned.fis")
     fj.io.save_fll(system, fuzzy_params["tuned"], out / "flc_tuned.fll")
+    fj.io.save_c(system, fuzzy_params["tuned"], out, name="flc_tuned")
     fj.io.save_fis(system, fuzzy_params["default"], out / "flc_default.fis")
     fj.io.save_fll(system, fuzzy_params["default"], out / "flc_default.fll")
     timings["tables and figures"] = time.perf_counter() - start

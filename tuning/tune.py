@@ -1,0 +1,369 @@
+"""``tune``: PSO, then gradient refinement, then the GA, with checkpoints (Section 3).
+
+One loop for any search space and any cost::
+
+    space = tuning.search_space(system, params)
+    result = tuning.tune(space, tuning.data_cost(system, x, y), key=key)
+
+- PSO (``tuning.pso``) over the box of ``space``, started around its ``"initial"``
+  point (``seed_points``), in jitted chunks of ``chunk`` iterations;
+- refinement (``tuning.refine``, optax) from the swarm's best, with keep-best; by
+  default in coordinates scaled to the unit box (``normalize``), so one learning
+  rate fits every space;
+- optionally the GA of Section 3.2 over the rule base (``ga=tuning.RuleSearch()``),
+  through the same chunk loop as PSO.
+
+After every chunk the state is written to ``checkpoint`` atomically, and
+``resume=True`` continues from it: the chunks use ``fold_in`` keys, so a resumed run
+is bit-identical to an uninterrupted one. NaN costs never become a best, and the
+result is never worse than the initial point. ``progress(stage, done, total, best)``
+is called after each chunk.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+from typing import Any, NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from . import pso as pso_
+from . import sharding as sharding_
+from . import strategy as strategy_
+from .space import SearchSpace
+from .stages import Stages, jit_cost
+
+STRATEGIES = ("pso", "none")
+
+
+class TuneResult(NamedTuple):
+    """What ``tune`` found.
+
+    Attributes:
+        vector: the best decision vector, ``(d,)``.
+        params: ``space.decode(vector)``.
+        cost: its cost.
+        initial_cost: the cost of the space's ``"initial"`` point.
+        validation_cost: the validation cost of ``vector`` (``None`` without one).
+        initial_validation_cost: that of the initial point (``None`` without one).
+        history: rows ``(stage, iteration, best cost, mean or current cost)``.
+        times: seconds spent in each stage by this call.
+        pso_cost: the swarm's best cost.
+        refine_gain: ``pso_cost - refined cost`` (>= 0).
+        refine_best_step: the refinement step of the best point (0: the start).
+        refinement: what the refinement did (``tuning.refine.report``'s fields:
+            ``start_cost``, ``cost``, ``gain`` and ``gain_percent`` relative to
+            the swarm's best, ``steps_taken``, ``best_step``, ``start_grad_norm``,
+            ``seconds``).
+        ga: the GA's ``RuleResult`` (``None`` without a GA stage).
+    """
+
+    vector: Any
+    params: Any
+    cost: float
+    initial_cost: float
+    validation_cost: float | None
+    initial_validation_cost: float | None
+    history: list
+    times: dict
+    pso_cost: float
+    refine_gain: float
+    refine_best_step: int
+    refinement: dict
+    ga: Any
+
+
+class SpaceCost:
+    """``cost(space.decode(vector))``: a pytree of the space and the cost."""
+
+    def __init__(self, space, cost, normalized=False):
+        self.space, self.cost, self.normalized = space, cost, normalized
+
+    def vector(self, z):
+        if not self.normalized:
+            return z
+        return self.space.lower + z * (self.space.upper - self.space.lower)
+
+    def __call__(self, z):
+        return self.cost(self.space.decode(self.vector(z)))
+
+    def batch(self, population):
+        return jax.vmap(self)(population)
+
+    def project(self, z):
+        if self.normalized:
+            return jnp.clip(z, 0.0, 1.0)
+        return self.space.project(z)
+
+
+class StaticCost:
+    """A plain function as a cost: no leaves, the function itself static."""
+
+    def __init__(self, fn):
+        self.fn = fn
+
+    def __call__(self, params):
+        return self.fn(params)
+
+
+jax.tree_util.register_pytree_node(
+    StaticCost, lambda c: ((), c.fn), lambda fn, _: StaticCost(fn)
+)
+
+
+def as_cost(cost):
+    """``cost`` as a pytree: a function that is a leaf becomes a ``StaticCost``."""
+    if cost is not None and jax.tree_util.all_leaves([cost]) and callable(cost):
+        return StaticCost(cost)
+    return cost
+
+
+jax.tree_util.register_pytree_node(
+    SpaceCost,
+    lambda c: ((c.space, c.cost), c.normalized),
+    lambda normalized, leaves: SpaceCost(*leaves, normalized),
+)
+
+
+def as_key(key):
+    """A JAX PRNG key from a key or an integer seed."""
+    if isinstance(key, (int, np.integer)) and not isinstance(key, bool):
+        return jax.random.key(int(key))
+    return key
+
+
+def _fingerprint(space: SearchSpace) -> str:
+    digest = hashlib.sha256()
+    digest.update(np.asarray(space.lower).tobytes())
+    digest.update(np.asarray(space.upper).tobytes())
+    digest.update("\n".join(space.names).encode())
+    for name in sorted(space.points):
+        digest.update(np.asarray(space.points[name]).tobytes())
+    return digest.hexdigest()
+
+
+class _Array:
+    """A concrete array compared by value (a static key of a strategy)."""
+
+    def __init__(self, a):
+        self.a = np.asarray(a)
+
+    def __hash__(self):
+        return hash((self.a.shape, str(self.a.dtype), self.a.tobytes()))
+
+    def __eq__(self, other):
+        return (
+            isinstance(other, _Array)
+            and self.a.dtype == other.a.dtype
+            and np.array_equal(self.a, other.a)
+        )
+
+
+@functools.lru_cache(maxsize=16)
+def _swarm(particles, topology, lower, upper):
+    # one strategy per setting, so that repeated runs reuse the compiled chunks
+    return pso_.pso(
+        particles, jnp.asarray(lower.a), jnp.asarray(upper.a), topology=topology
+    )
+
+
+def seeded_swarm(swarm, state, vectors):
+    """``state`` with its first particles put on ``vectors`` (each ``(d,)``)."""
+    if not vectors:
+        return state
+    rows = jnp.stack([jnp.asarray(v, state.position.dtype) for v in vectors])
+    k = min(rows.shape[0], swarm.num_members)
+    position = state.position.at[:k].set(rows[:k])
+    return state._replace(position=position, best_position=position)
+
+
+def tune(
+    space: SearchSpace,
+    cost,
+    *,
+    key,
+    strategy: str = "pso",
+    particles: int = 64,
+    iterations: int = 50,
+    refine_steps: int = 100,
+    optimizer="adam",
+    learning_rate: float = 1e-2,
+    clip_norm: float | None = None,
+    refine_patience: int | None = 20,
+    normalize: bool = True,
+    topology: str = "global",
+    seed_points=("initial",),
+    ga=None,
+    validation=None,
+    checkpoint=None,
+    resume: bool = False,
+    progress=None,
+    chunk: int = 10,
+    sharding="auto",
+) -> TuneResult:
+    """Tune the parameters of ``space`` against ``cost``.
+
+    Args:
+        space: a ``SearchSpace``.
+        cost: ``params -> scalar`` (a pytree such as ``tuning.data_cost``, or any
+            function), differentiable for refinement.
+        key: a JAX PRNG key or an integer seed.
+        strategy: ``"pso"`` or ``"none"`` (refinement from the initial point).
+        particles: swarm size.
+        iterations: PSO iterations.
+        refine_steps: optimiser steps after PSO (``0``: none).
+        optimizer: ``"adam"``, ``"lbfgs"`` or an ``optax`` transformation.
+        learning_rate: Adam's step (in unit-box coordinates when ``normalize``).
+        clip_norm: gradient norm clip (``None``: none).
+        refine_patience: stop the refinement after this many updates without a
+            gain (``None``: take every step); the result says how many it took.
+        normalize: refine in coordinates scaled to the unit box.
+        topology: the swarm's ``"global"`` or ``"ring"`` topology.
+        seed_points: names of the space's points placed in the first swarm.
+        ga: ``None`` or a GA stage (``tuning.RuleSearch``).
+        validation: an optional second cost, reported, never optimised.
+        checkpoint: a ``.npz`` path written after every chunk, or ``None``.
+        resume: continue from ``checkpoint`` when it exists.
+        progress: ``progress(stage, done, total, best_cost)`` or ``None``.
+        chunk: iterations per jitted call (does not change the results).
+        sharding: ``"auto"`` (every device, of every process after
+            ``jax.distributed.initialize``, when the swarm splits evenly), ``None``
+            or a ``jax.sharding.NamedSharding``.
+
+    Returns:
+        A ``TuneResult``.
+
+    Raises:
+        ValueError: bad settings; ``tuning.checkpoint.CheckpointError`` for a
+            checkpoint that does not belong to this run or is corrupt.
+    """
+    _check(strategy, particles, iterations, refine_steps, chunk)
+    if refine_patience is not None:
+        _check_integer("refine_patience", refine_patience, 1)
+    key = as_key(key)
+    cost, validation = as_cost(cost), as_cost(validation)
+    dtype = space.lower.dtype
+    problem = SpaceCost(space, cost, False)
+    initial = jnp.asarray(space.point("initial"), dtype)
+    initial_cost = float(strategy_.finite_or_inf(jit_cost(problem, initial)))
+    config = {
+        "strategy": strategy,
+        "particles": particles,
+        "iterations": iterations,
+        "refine_steps": refine_steps,
+        "optimizer": str(optimizer),
+        "learning_rate": float(learning_rate),
+        "clip_norm": None if clip_norm is None else float(clip_norm),
+        "refine_patience": refine_patience,
+        "normalize": bool(normalize),
+        "topology": topology,
+        "seed_points": list(seed_points),
+        "key": np.asarray(jax.random.key_data(key)).tolist(),
+        "space": _fingerprint(space),
+        "ga": None if ga is None else ga.config(),
+    }
+    run = Stages(checkpoint, config, progress, resume, chunk)
+    if sharding == "auto":
+        n = jax.device_count()
+        sharding = sharding_.population_sharding() if n > 1 else None
+        if sharding is not None and not sharding_.fits(particles, sharding):
+            sharding = None
+    # -- PSO
+    if strategy == "pso":
+        swarm = _swarm(particles, topology, _Array(space.lower), _Array(space.upper))
+        seeds = [space.point(name) for name in seed_points]
+        state = seeded_swarm(
+            swarm, strategy_.init_state(swarm, key), [jnp.asarray(s) for s in seeds]
+        )
+        state = run.population_stage(
+            "pso", swarm, problem, strategy_.run_key(key), state, iterations, sharding
+        )
+        pso_vector, pso_cost = state.global_best_position, float(state.global_best_cost)
+    else:
+        pso_vector, pso_cost = initial, initial_cost
+    if not pso_cost <= initial_cost:
+        pso_vector, pso_cost = initial, initial_cost
+    # -- refinement
+    refined = run.refine_stage(
+        SpaceCost(space, cost, normalize),
+        pso_vector,
+        pso_cost,
+        refine_steps,
+        (optimizer, float(learning_rate), clip_norm, refine_patience),
+    )
+    vector, best = refined
+    params = space.decode(vector)
+    # -- GA
+    ga_result = None
+    if ga is not None:
+        problem_ga, seed = ga.problem(cost, params)
+        gen = ga.strategy(problem_ga, seed, dtype)
+        ga_key = jax.random.fold_in(key, 1)
+        state = strategy_.init_state(gen, ga_key)
+        state = run.population_stage(
+            "ga",
+            gen,
+            problem_ga,
+            strategy_.run_key(ga_key),
+            state,
+            ga.generations,
+            None,
+        )
+        chromosome = state.best if ga.generations else seed
+        ga_result = ga.result(problem_ga, chromosome, seed, params, cost)
+    run.save("done")
+    return TuneResult(
+        vector=np.asarray(vector),
+        params=params,
+        cost=best,
+        initial_cost=initial_cost,
+        validation_cost=_maybe(validation, params),
+        initial_validation_cost=_maybe(validation, space.decode(initial)),
+        history=run.history,
+        times=run.times,
+        pso_cost=pso_cost,
+        refine_gain=max(pso_cost - best, 0.0),
+        refine_best_step=run.best_step,
+        refinement=_refinement(run, pso_cost, best),
+        ga=ga_result,
+    )
+
+
+def _refinement(run, pso_cost, best):
+    gain = 1 - best / pso_cost if np.isfinite(pso_cost) and pso_cost > 0 else 0.0
+    return {
+        "start_cost": pso_cost,
+        "cost": best,
+        "gain": max(gain, 0.0),
+        "gain_percent": 100 * max(gain, 0.0),
+        "steps_taken": run.refine_steps_taken,
+        "best_step": run.best_step,
+        "start_grad_norm": run.refine_grad_norm,
+        "seconds": run.times.get("refine"),
+    }
+
+
+def _maybe(cost, params):
+    return None if cost is None else float(jax.jit(lambda c, p: c(p))(cost, params))
+
+
+def _check(strategy, particles, iterations, refine_steps, chunk):
+    if strategy not in STRATEGIES:
+        raise ValueError(
+            f"strategy {strategy!r}: choose one of {', '.join(STRATEGIES)}"
+        )
+    for name, value, least in (
+        ("particles", particles, 1),
+        ("iterations", iterations, 0),
+        ("refine_steps", refine_steps, 0),
+        ("chunk", chunk, 1),
+    ):
+        _check_integer(name, value, least)
+
+
+def _check_integer(name, value, least):
+    if isinstance(value, bool) or not isinstance(value, int) or value < least:
+        raise ValueError(f"{name} must be an integer >= {least}, got {value!r}")
