@@ -13,12 +13,11 @@ import math
 import sys
 from pathlib import Path
 
+from .options import UsageError
+from .options import guarded as _guarded
+
 CHECKPOINT = "checkpoint.npz"
 MAX_SEED = 2**32 - 1
-
-
-class UsageError(Exception):
-    """A bad option or input, reported as one line without a traceback."""
 
 
 class Parser(argparse.ArgumentParser):
@@ -226,19 +225,13 @@ def _one_line(error) -> str:
     return " ".join(str(error).split())
 
 
-def guarded(run, argv) -> int:
-    """Run ``run(argv)``; expected failures become one line and exit status 2."""
+def guarded(prog: str, run, argv) -> int:
+    """``run(argv)`` under ``tuning.options.guarded``: a bad option or file, an
+    unwritable folder or a foreign checkpoint is one line on stderr, exit status 2."""
     from .checkpoint import CheckpointError
 
-    try:
+    def command():
         run(argv)
-    except (UsageError, CheckpointError) as e:
-        print(f"error: {_one_line(e)}", file=sys.stderr)
-        return 2
-    except OSError as e:
-        print(
-            f"error: {e.filename or ''} {e.strerror or _one_line(e)}".strip(),
-            file=sys.stderr,
-        )
-        return 2
-    return 0
+        return 0
+
+    return _guarded(prog, command, (CheckpointError,))

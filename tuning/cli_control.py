@@ -95,26 +95,26 @@ def write_outputs(out, a, system, before, cost, result) -> dict:
         "plant_options": list(a.plant_option),
         "noise_seeds": a.noise_seeds,
     }
-    record = ro.write_best(out, result, extra)
-    ro.write_history(out, result.history)
-    notes = ro.write_systems(out, system, after)
-    if result.ga is not None:
-        notes += ro.write_systems(out, result.ga.system, result.ga.params, "reduced")
     rows = [("closed-loop cost", result.initial_cost, result.cost)]
-    settings = {
-        k: getattr(a, k)
-        for k in (
+    record = ro.write_run(
+        out,
+        a,
+        system,
+        before,
+        result,
+        name=name,
+        title=title,
+        extra=extra,
+        rows=rows,
+        settings=(
             "vary",
             "particles",
             "iterations",
             "refine_steps",
             "noise_seeds",
             "seed",
-        )
-    }
-    ro.write_summary(out, title, rows, result, notes, settings)
-    ro.plot_convergence(out, result.history, title)
-    ro.plot_memberships(out, system, before, after, name)
+        ),
+    )
     plot_loop(out, cost, before, after, title)
     return record
 
@@ -146,4 +146,4 @@ def plot_loop(out, cost, before, after, title) -> None:
 
 
 def main(argv=None) -> int:
-    return common.guarded(run, argv)
+    return common.guarded("python -m tuning control", run, argv)

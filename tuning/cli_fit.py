@@ -137,13 +137,6 @@ def write_outputs(out, a, system, before, cost, validation, result) -> dict:
     after = result.params
     name = system.name or Path(a.fis).stem
     title = f"{name} fitted to {Path(a.data).name}"
-    record = ro.write_best(
-        out, result, {"system": name, "samples": int(cost.x.shape[0])}
-    )
-    ro.write_history(out, result.history)
-    notes = ro.write_systems(out, system, after)
-    if result.ga is not None:
-        notes += ro.write_systems(out, result.ga.system, result.ga.params, "reduced")
     rows = [("cost (train)", result.initial_cost, result.cost)]
     if validation is not None:
         rows.append(
@@ -159,20 +152,25 @@ def write_outputs(out, a, system, before, cost, validation, result) -> dict:
         (f"scaled RMSE of {v.name}", b, c)
         for v, b, c in zip(system.outputs, per_before, per_after, strict=True)
     ]
-    settings = {
-        k: getattr(a, k)
-        for k in (
+    record = ro.write_run(
+        out,
+        a,
+        system,
+        before,
+        result,
+        name=name,
+        title=title,
+        extra={"system": name, "samples": int(cost.x.shape[0])},
+        rows=rows,
+        settings=(
             "vary",
             "particles",
             "iterations",
             "refine_steps",
             "optimizer",
             "seed",
-        )
-    }
-    ro.write_summary(out, title, rows, result, notes, settings)
-    ro.plot_convergence(out, result.history, title)
-    ro.plot_memberships(out, system, before, after, name)
+        ),
+    )
     plot_fit(out, system, cost, before, after, title)
     return record
 
@@ -203,4 +201,4 @@ def plot_fit(out, system, cost, before, after, title) -> None:
 
 
 def main(argv=None) -> int:
-    return common.guarded(run, argv)
+    return common.guarded("python -m tuning fit", run, argv)

@@ -144,3 +144,22 @@ def write_summary(out: Path, title: str, rows, result, notes, settings) -> None:
     lines += ["", "Settings: " + ", ".join(f"{k}={v}" for k, v in settings.items())]
     lines += [f"- {n}" for n in notes]
     (out / "summary.md").write_text("\n".join(lines) + "\n")
+
+
+def write_run(
+    out: Path, a, system, before, result, *, name, title, extra, rows, settings
+):
+    """Every file a run writes but its own picture (``fit.png``, ``loop.png``):
+    ``best.json`` (returned as a dict), ``history.csv``, the tuned (and reduced)
+    systems, ``summary.md`` with ``rows`` and the options named in ``settings``,
+    ``convergence.png`` and the memberships before and after."""
+    record = write_best(out, result, extra)
+    write_history(out, result.history)
+    notes = write_systems(out, system, result.params)
+    if result.ga is not None:
+        notes += write_systems(out, result.ga.system, result.ga.params, "reduced")
+    options = {k: getattr(a, k) for k in settings}
+    write_summary(out, title, rows, result, notes, options)
+    plot_convergence(out, result.history, title)
+    plot_memberships(out, system, before, result.params, name)
+    return record
