@@ -32,6 +32,11 @@ def random_term(rng, name, shape, lo, hi):
         params = (10 / span, c - w, -10 / span if shape[8] == "p" else 10 / span, c + w)
     elif shape == "ramp":
         params = (c - w, c + w) if rng.uniform() < 0.5 else (c + w, c - w)
+    elif shape == "discrete":
+        xs, ys = np.sort(rng.uniform(lo, hi, 4)), rng.uniform(0, 1, 4)
+        params = np.ravel(np.c_[xs, ys])
+    elif shape == "binary":
+        params = (c, c + w) if rng.uniform() < 0.5 else (c, c - w)
     else:  # concave
         params = (c - w, c) if rng.uniform() < 0.5 else (c + w, c)
     return fj.Term(name, shape, tuple(float(p) for p in params))
@@ -86,8 +91,10 @@ def check_valid(system, params):
                 q0 = np.asarray(t.parameters)
                 if t.shape in ("sigmoid", "gaussian", "cosine", "spike", "bell"):
                     assert np.sign(p[0]) == np.sign(q0[0]) or t.shape != "sigmoid"
-                if t.shape == "ramp":
+                if t.shape in ("ramp", "binary"):
                     assert np.sign(p[1] - p[0]) == np.sign(q0[1] - q0[0])
+                if t.shape == "discrete":
+                    assert np.all((p[1::2] >= 0) & (p[1::2] <= 1))
     w = np.asarray(params.rule_weights)
     assert np.all((w >= 0) & (w <= 1))
 

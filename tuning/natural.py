@@ -40,10 +40,11 @@ def to_natural(t, q):
     """A term's searched parameters as (location?, extras...)."""
     s = t.signs
     if SHAPES.get(t.shape) is not None and SHAPES[t.shape].ordered:
-        k = len(q)
-        m = k // 2
-        loc = q[m] if k % 2 else 0.5 * (q[m - 1] + q[m])
-        return [loc, *(q[i + 1] - q[i] for i in range(k - 1))]
+        return _chain_to(q)
+    if t.shape == "discrete":  # the points' x as a chain, then their y
+        return [*_chain_to(q[0::2]), *q[1::2]]
+    if t.shape == "binary":
+        return [q[0], s[0] * (q[1] - q[0])]
     if t.shape in ("gaussian", "cosine", "spike"):
         return [q[0], s[0] * q[1]]
     if t.shape == "bell":
@@ -66,18 +67,13 @@ def from_natural(t, loc, x, k: int):
     location, so the order holds in floating point too."""
     s = t.signs
     if SHAPES.get(t.shape) is not None and SHAPES[t.shape].ordered:
-        m = k // 2
-        q = [None] * k
-        if k % 2:
-            q[m] = loc
-        else:
-            q[m - 1] = loc - 0.5 * x[m - 1]
-            q[m] = q[m - 1] + x[m - 1]
-        for i in range(m + 1, k):
-            q[i] = q[i - 1] + x[i - 1]
-        for i in range(m - 2 if k % 2 == 0 else m - 1, -1, -1):
-            q[i] = q[i + 1] - x[i]
-        return q
+        return _chain_from(loc, x, k)
+    if t.shape == "discrete":
+        n = k // 2
+        xs, ys = _chain_from(loc, x[: n - 1], n), x[n - 1 :]
+        return [v for pair in zip(xs, ys, strict=True) for v in pair]
+    if t.shape == "binary":
+        return [loc, loc + s[0] * x[0]]
     if t.shape in ("gaussian", "cosine", "spike"):
         return [loc, s[0] * x[0]]
     if t.shape == "bell":
@@ -97,6 +93,30 @@ def from_natural(t, loc, x, k: int):
     return list(x)
 
 
+def _chain_to(q):
+    """Ordered values as their middle and the gaps between neighbours."""
+    k = len(q)
+    m = k // 2
+    loc = q[m] if k % 2 else 0.5 * (q[m - 1] + q[m])
+    return [loc, *(q[i + 1] - q[i] for i in range(k - 1))]
+
+
+def _chain_from(loc, x, k: int):
+    """The inverse of ``_chain_to``, built outwards from the middle."""
+    m = k // 2
+    q = [None] * k
+    if k % 2:
+        q[m] = loc
+    else:
+        q[m - 1] = loc - 0.5 * x[m - 1]
+        q[m] = q[m - 1] + x[m - 1]
+    for i in range(m + 1, k):
+        q[i] = q[i - 1] + x[i - 1]
+    for i in range(m - 2 if k % 2 == 0 else m - 1, -1, -1):
+        q[i] = q[i + 1] - x[i]
+    return q
+
+
 def _sign(value: float) -> float:
     return -1.0 if value < 0 else 1.0
 
@@ -113,9 +133,15 @@ def extras(shape, q, span, io_spans):
     def half(x):  # half a distance between two centres, may be negative
         return (min(x, 0.0), max(x, 0.5 * span))
 
+    def gaps(xs):
+        return [(0.0, max(xs[i + 1] - xs[i], span)) for i in range(len(xs) - 1)]
+
     if SHAPES.get(shape) is not None and SHAPES[shape].ordered:
-        gaps = [q[i + 1] - q[i] for i in range(len(q) - 1)]
-        return (), [(0.0, max(g, span)) for g in gaps]
+        return (), gaps(q)
+    if shape == "discrete":  # the gaps between the points' x, then each y
+        return (), gaps(q[0::2]) + [(min(y, 0.0), max(y, 1.0)) for y in q[1::2]]
+    if shape == "binary":  # the side is kept; the distance does not matter
+        return (_sign(q[1] - q[0]),), [width(abs(q[1] - q[0]))]
     if shape in ("gaussian", "cosine", "spike"):
         return (_sign(q[1]),), [width(abs(q[1]))]
     if shape == "bell":
