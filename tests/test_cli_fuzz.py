@@ -51,6 +51,7 @@ FLAGS = {
     "--iterations": INTEGERS,
     "--chunk": INTEGERS,
     "--refine-steps": INTEGERS,
+    "--refine-patience": INTEGERS,
     "--truncate": INTEGERS,
     "--ga-population": INTEGERS,
     "--ga-generations": INTEGERS,

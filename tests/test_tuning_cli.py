@@ -89,6 +89,12 @@ def test_outputs(small_run):
     assert best["params"]["distance_scale"] == 1000.0
     # Refinement keeps the best: never above the PSO best.
     assert best["cost"] <= best["pso_cost"]
+    r = best["refinement"]
+    assert r["start_cost"] == best["pso_cost"] and r["cost"] == best["cost"]
+    assert r["gain_percent"] == pytest.approx(100 * (1 - r["cost"] / r["start_cost"]))
+    assert 1 <= r["steps_taken"] <= 3 and "seconds" not in r
+    assert r["start_grad_norm"] is None or r["start_grad_norm"] >= 0
+    assert "Refinement: " in (out / "summary.md").read_text()
     assert np.mean(list(best["path_costs"].values())) == pytest.approx(
         best["cost"], rel=1e-3
     )

@@ -34,7 +34,9 @@ def write_best(out: Path, result, extra: dict) -> dict:
         "pso_cost": _number(result.pso_cost),
         "refine_gain": _number(result.refine_gain),
         "refine_best_step": int(result.refine_best_step),
-        "refinement": {k: _value(v) for k, v in result.refinement.items()},
+        "refinement": {  # the wall time only in summary.md: resumed runs agree
+            k: _value(v) for k, v in result.refinement.items() if k != "seconds"
+        },
         "vector": [float(v) for v in np.asarray(result.vector)],
         **extra,
     }

@@ -59,6 +59,7 @@ RESULT_OPTIONS = (
     "topology",
     "chunk",
     "refine_steps",
+    "refine_patience",
     "optimizer",
     "learning_rate",
     "clip_norm",
@@ -75,7 +76,7 @@ RESULT_OPTIONS = (
     "dtype",
 )
 # Options of checkpoints written before the option existed: their value then.
-OPTION_BEFORE = {"controller": "fuzzy"}
+OPTION_BEFORE = {"controller": "fuzzy", "refine_patience": 0}
 EVAL_SEED_OFFSET = 7919  # evaluation noise seeds differ from the training ones
 
 
@@ -141,6 +142,13 @@ def build_parser() -> argparse.ArgumentParser:
         type=integer(0, MAX_STEPS),
         default=100,
         help="gradient refinement steps from the PSO best (0: none)",
+    )
+    a(
+        "--refine-patience",
+        type=integer(0, MAX_STEPS),
+        default=20,
+        help="stop the refinement after this many steps without a gain (0: take "
+        "every step)",
     )
     a(
         "--optimizer",

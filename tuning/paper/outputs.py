@@ -54,6 +54,34 @@ def _figures(run, rows, objective, controllers: dict) -> None:
     plots.save(fig, run.out / "trajectories.png")
 
 
+def refinement(run, pso_cost, tuned_cost) -> dict:
+    """What the refinement did, for ``best.json``: ``start_cost`` (the swarm's
+    best), ``cost``, ``gain`` (relative) and ``gain_percent``, ``steps_taken``
+    (fewer than ``--refine-steps`` when it stopped early) and ``start_grad_norm``
+    (the gradient's global norm at the start; ``None`` where not finite or not known);
+    nothing of the wall time, so that a resumed run writes the same file."""
+    ok = np.isfinite(pso_cost) and pso_cost > 0
+    gain = max(1 - tuned_cost / pso_cost, 0.0) if ok else 0.0
+    return {
+        "start_cost": float(pso_cost),
+        "cost": float(tuned_cost),
+        "gain": float(gain),
+        "gain_percent": 100 * float(gain),
+        "steps_taken": getattr(run, "refine_steps_taken", None),
+        "start_grad_norm": getattr(run, "refine_grad_norm", None),
+    }
+
+
+def _refinement_line(r: dict, seconds) -> str:
+    taken, norm = r["steps_taken"], r["start_grad_norm"]
+    return (
+        f"Refinement: {'?' if taken is None else taken} steps taken"
+        + ("" if seconds is None else f" in {seconds:.1f} s")
+        + ("" if norm is None else f"; gradient norm at its start {norm:.3g}")
+        + "."
+    )
+
+
 def _write_summary(
     run, title, note, pso_cost, tuned_cost, columns_plain, columns_noisy, extra
 ):
@@ -75,6 +103,9 @@ def _write_summary(
         "",
         f"PSO best {pso_cost:.5f} m; after refinement {tuned_cost:.5f} m "
         f"(gain {100 * (pso_cost - tuned_cost) / pso_cost:.2f} %).",
+        _refinement_line(
+            refinement(run, pso_cost, tuned_cost), run.timings.get("refine")
+        ),
         "",
         report.cost_table(run.paths, columns_plain, "Without noise"),
         "",
@@ -138,6 +169,7 @@ def write_outputs(run, objective, x_tuned, tuned_cost, pso_cost, rows, ga_res):
         ),
         "cost": float(tuned_cost),
         "pso_cost": float(pso_cost),
+        "refinement": refinement(run, pso_cost, tuned_cost),
         "objective": "robust" if a.noise_seeds else "plain",
         "path_costs": dict(zip(run.paths, map(float, plain[2]), strict=True)),
         "noisy_path_costs": (
@@ -280,6 +312,7 @@ def write_controller_outputs(run, objective, x_tuned, tuned_cost, pso_cost, rows
         "units": s.units,
         "cost": float(tuned_cost),
         "pso_cost": float(pso_cost),
+        "refinement": refinement(run, pso_cost, tuned_cost),
         "objective": "robust" if a.noise_seeds else "plain",
         "path_costs": dict(
             zip(run.paths, map(float, columns_plain["tuned"]), strict=True)

@@ -94,7 +94,14 @@ def run_chunk(cost, build, key, state, num_iterations, sharding):
 
 @partial(
     jax.jit,
-    static_argnames=("steps", "optimizer", "learning_rate", "clip_norm", "project"),
+    static_argnames=(
+        "steps",
+        "optimizer",
+        "learning_rate",
+        "clip_norm",
+        "project",
+        "patience",
+    ),
 )
 def refine(objective, x0, **settings):
     """``tuning.refine.refine`` of the pytree ``objective`` from ``x0``, jitted."""
@@ -229,12 +236,18 @@ class Run:
     def refine_stage(self, objective, x0):
         a = self.args
         if "refine.params" in self.arrays:
+            taken = self.arrays.get("refine.steps_taken")
+            norm = self.arrays.get("refine.start_grad_norm")
+            self.refine_steps_taken = None if taken is None else int(taken)
+            norm = None if norm is None else float(norm)
+            self.refine_grad_norm = norm if norm is None or np.isfinite(norm) else None
             return (
                 self.arrays["refine.params"],
                 float(self.arrays["refine.cost"]),
                 self.arrays["refine.history"],
             )
         start = time.perf_counter()
+        self.refine_steps_taken, self.refine_grad_norm = 0, None
         if a.refine_steps == 0:
             cost = float(objectives.cost(objective, x0))
             params, history = np.asarray(x0), np.asarray([cost])
@@ -249,14 +262,22 @@ class Run:
                     learning_rate=a.learning_rate,
                     clip_norm=a.clip_norm,
                     project=spec(a.controller).project,
+                    patience=a.refine_patience or None,
                 )
                 params, cost = np.asarray(result.params), float(result.cost)
                 history = np.asarray(result.history)
+                self.refine_steps_taken = int(result.steps_taken)
+                norm = float(result.start_grad_norm)
+                self.refine_grad_norm = norm if np.isfinite(norm) else None
                 bar.update(1)
                 bar.set_postfix(best=f"{cost:.5f}")
         self.arrays["refine.params"] = params
         self.arrays["refine.cost"] = np.asarray(cost)
         self.arrays["refine.history"] = history
+        self.arrays["refine.steps_taken"] = np.asarray(self.refine_steps_taken)
+        self.arrays["refine.start_grad_norm"] = np.asarray(
+            np.nan if self.refine_grad_norm is None else self.refine_grad_norm
+        )
         self.save("refine")
         self.timings["refine"] = time.perf_counter() - start
         return params, cost, history
