@@ -22,6 +22,7 @@ from .inference import aggregated_output as aggregated_output
 from .inference import evaluate as evaluate
 from .inference import firing_strengths as firing_strengths
 from .inference import fuzzify as fuzzify
+from .inference import output_grid as output_grid
 from .membership import bell as bell
 from .membership import gaussian as gaussian
 from .membership import sigmoid as sigmoid

@@ -108,7 +108,7 @@ def fuzzify(system: FuzzySystem, params: Params, x):
 
 def _output_grid(system: FuzzySystem, o: int, dtype):
     var = system.outputs[o]
-    return dz.grid(var.universe, system.resolution, system.grid).astype(dtype)
+    return dz.grid(var.universe, system.resolution_of(o), system.grid).astype(dtype)
 
 
 def _aggregated_set(system: FuzzySystem, params: Params, activation, o: int, z):
@@ -181,7 +181,7 @@ def _sugeno_output(system: FuzzySystem, params: Params, x, activation, o: int):
         pick[k, p] = 1.0
     values = values @ jnp.asarray(pick, values.dtype)  # (B, R_o)
     default = system.default_values()[o]
-    return dz.SUGENO[system.defuzzifier](activation, values, default)
+    return dz.SUGENO[system.defuzzifier_of(o)](activation, values, default)
 
 
 def _grid_output(system: FuzzySystem, params: Params, activation, *, o: int, dtype):
@@ -189,7 +189,14 @@ def _grid_output(system: FuzzySystem, params: Params, activation, *, o: int, dty
     z = _output_grid(system, o, dtype)
     agg = _aggregated_set(system, params, activation, o, z)
     default = system.default_values()[o]
-    return dz.MAMDANI[system.defuzzifier](agg, z, default)
+    return dz.MAMDANI[system.defuzzifier_of(o)](agg, z, default)
+
+
+@partial(jax.jit, static_argnums=(0, 1, 2))
+def output_grid(system: FuzzySystem, o: int, dtype):
+    """Output ``o``'s grid as ``evaluate`` computes it inside its compiled program
+    (Mamdani), shape ``(system.resolution_of(o),)``."""
+    return _output_grid(system, o, jnp.dtype(dtype))
 
 
 def linear_activations(system: FuzzySystem):
@@ -309,6 +316,12 @@ def aggregated_output(system: FuzzySystem, params: Params, x) -> OutputSets:
     """The aggregated (implied and combined) output set of each output (Mamdani)."""
     if system.kind != "mamdani":
         raise ValueError("aggregated_output needs a Mamdani system")
+    if isinstance(system.resolution, tuple):
+        raise ValueError(
+            f"aggregated_output stacks the outputs' grids: the outputs have "
+            f"resolutions {system.resolution}; evaluate the outputs' grids one at a "
+            "time (output_grid) or give the system one resolution"
+        )
     system.check_params(params)
     x = _check_input(system, x)
     check_universes(system, x.dtype)

@@ -34,7 +34,7 @@ def applies(system: FuzzySystem) -> bool:
     ):
         return False  # hedges and activation methods act on the strengths themselves
     if system.kind == "sugeno":
-        return system.defuzzifier == "weighted_average"
+        return system.defuzzifier == "weighted_average"  # (one for all outputs)
     return system.implication == "product" and system.aggregation in ("max", "sum")
 
 

@@ -67,8 +67,11 @@ class FuzzySystem:
         defuzzifier: Mamdani ``"centroid"``, ``"bisector"``, ``"mom"``, ``"som"``,
             ``"lom"`` (MATLAB's: smallest / largest absolute value),
             ``"leftmost_maximum"``, ``"rightmost_maximum"`` (fuzzylite's); Sugeno
-            ``"weighted_average"`` or ``"weighted_sum"``.
-        resolution: number of samples of each output universe (Mamdani).
+            ``"weighted_average"`` or ``"weighted_sum"``. One for all outputs (as
+            MATLAB), or a tuple with one per output (as fuzzylite); see
+            ``defuzzifier_of``.
+        resolution: number of samples of each output universe (Mamdani): one for
+            all outputs, or a tuple with one per output; see ``resolution_of``.
         grid: ``"endpoints"`` (lo..hi inclusive) or ``"midpoints"`` (cell centres,
             fuzzylite's centroid).
         defaults: per output, the value when no rule fires; ``None`` means the
@@ -87,8 +90,8 @@ class FuzzySystem:
     or_method: str = "max"
     implication: str = "min"
     aggregation: str = "max"
-    defuzzifier: str = "centroid"
-    resolution: int = 201
+    defuzzifier: str | tuple[str, ...] = "centroid"
+    resolution: int | tuple[int, ...] = 201
     grid: str = "endpoints"
     defaults: tuple[float | None, ...] | None = None
     name: str = "fuzzy"
@@ -136,20 +139,8 @@ class FuzzySystem:
         operators.check_method("or_method", self.or_method, operators.OR_METHODS)
         operators.check_method("implication", self.implication, operators.IMPLICATIONS)
         operators.check_method("aggregation", self.aggregation, operators.AGGREGATIONS)
-        allowed = (
-            MAMDANI_DEFUZZIFIERS if self.kind == "mamdani" else SUGENO_DEFUZZIFIERS
-        )
-        operators.check_method(f"{self.kind} defuzzifier", self.defuzzifier, allowed)
-        if (
-            not isinstance(self.resolution, numbers.Integral)
-            or isinstance(self.resolution, bool)
-            or self.resolution < 2
-        ):
-            raise ValueError(
-                f"resolution must be an integer >= 2, got {self.resolution!r} "
-                f"({type(self.resolution).__name__})"
-            )
-        set_("resolution", int(self.resolution))
+        set_("defuzzifier", self._per_output("defuzzifier", self._check_defuzzifier))
+        set_("resolution", self._per_output("resolution", self._check_resolution))
         if self.grid not in ("endpoints", "midpoints"):
             raise ValueError(f"grid {self.grid!r} is not 'endpoints' or 'midpoints'")
         for v in self.inputs:
@@ -170,6 +161,43 @@ class FuzzySystem:
                 raise ValueError("defaults must be finite (or None for the midpoint)")
             set_("defaults", defaults)
         self.tables  # noqa: B018  (compiles the rules, raising on unknown names)
+
+    def _per_output(self, label, check):
+        """A setting given once or per output, checked; a tuple whose values are all
+        equal collapses to the one value (the same system, the same hash)."""
+        value = getattr(self, label)
+        if not isinstance(value, (tuple, list)):
+            return check(value, "")
+        if len(value) != len(self.outputs):
+            raise ValueError(
+                f"{label}: {len(value)} values for {len(self.outputs)} outputs "
+                f"({', '.join(self.output_names)})"
+            )
+        value = tuple(
+            check(x, f" (output {v.name!r})")
+            for x, v in zip(value, self.outputs, strict=True)
+        )
+        return value[0] if len(set(value)) == 1 else value
+
+    def _check_defuzzifier(self, value, where):
+        allowed = (
+            MAMDANI_DEFUZZIFIERS if self.kind == "mamdani" else SUGENO_DEFUZZIFIERS
+        )
+        operators.check_method(f"{self.kind} defuzzifier{where}", value, allowed)
+        return value
+
+    @staticmethod
+    def _check_resolution(value, where):
+        if (
+            not isinstance(value, numbers.Integral)
+            or isinstance(value, bool)
+            or value < 2
+        ):
+            raise ValueError(
+                f"resolution{where} must be an integer >= 2, got {value!r} "
+                f"({type(value).__name__})"
+            )
+        return int(value)
 
     def _check_outputs(self):
         n = len(self.inputs)
@@ -207,6 +235,23 @@ class FuzzySystem:
     @property
     def output_names(self) -> tuple[str, ...]:
         return tuple(v.name for v in self.outputs)
+
+    @property
+    def uniform_outputs(self) -> bool:
+        """Whether all outputs share one defuzzifier and one resolution."""
+        return not isinstance(self.defuzzifier, tuple) and not isinstance(
+            self.resolution, tuple
+        )
+
+    def defuzzifier_of(self, o: int) -> str:
+        """The defuzzifier of output ``o`` (an index into ``outputs``)."""
+        d = self.defuzzifier
+        return d[o] if isinstance(d, tuple) else d
+
+    def resolution_of(self, o: int) -> int:
+        """The number of grid samples of output ``o`` (Mamdani)."""
+        r = self.resolution
+        return r[o] if isinstance(r, tuple) else r
 
     @property
     def n_rules(self) -> int:

@@ -43,19 +43,19 @@ REFUSED = {
         "at least one input index",  # the chained rules' premises are outputs
     ),
     "mamdani/SimpleDimmerChained": (
-        "one defuzzifier and resolution for all outputs",
+        "used in a premise (a chained engine)",
         "at least one input index",
     ),
     "mamdani/SimpleDimmerInverse": (
-        "one defuzzifier and resolution for all outputs",
+        "used in a premise (a chained engine)",
         "at least one input index",
     ),
     "takagi-sugeno/approximation": ("lock-previous", "'function' is not supported"),
 }
 WHY = {
     "mamdani/Laundry": "chained outputs (an output in a premise)",
-    "mamdani/SimpleDimmerChained": "chained outputs, per-output resolutions",
-    "mamdani/SimpleDimmerInverse": "chained outputs, per-output resolutions",
+    "mamdani/SimpleDimmerChained": "chained outputs",
+    "mamdani/SimpleDimmerInverse": "chained outputs",
     "takagi-sugeno/approximation": "Function terms, lock-previous, 'any' hedge",
 }
 FUZZYLITE_ACTIVATION_TOLERANCE = 1e-6

@@ -370,19 +370,11 @@ def test_bad_input_names_the_line(old, new, expected):
     assert e.line == line_of(text, last_new_line)
 
 
-def test_chained_engines_and_per_output_defuzzifiers_are_refused():
+def test_chained_engines_are_refused():
     chained = HAND_WRITTEN + (
         "  rule: if tip is cheap then tip is average\n"  # an output as a premise
     )
     assert "chained engine" in error_of(chained).reason
-    second = HAND_WRITTEN.replace(
-        "RuleBlock:",
-        "OutputVariable: extra\n  range: 0 1\n  accumulation: Maximum\n"
-        "  defuzzifier: Centroid 500\n  term: a Triangle 0 0.5 1\nRuleBlock:",
-    )
-    e = error_of(second)
-    assert "one defuzzifier and resolution for all outputs" in e.reason
-    assert e.line == line_of(second, "Centroid 500")
 
 
 def test_nothing_half_loaded_and_file_errors_name_the_path(tmp_path):

@@ -96,7 +96,7 @@ def reach(system: FuzzySystem, o: int) -> bool:
     """Whether output ``o``'s sampled centroid may be taken in closed form (static)."""
     if (
         system.kind != "mamdani"
-        or system.defuzzifier != "centroid"
+        or system.defuzzifier_of(o) != "centroid"
         or system.implication not in IMPLICATIONS
         or system.aggregation not in AGGREGATIONS
     ):
@@ -107,7 +107,7 @@ def reach(system: FuzzySystem, o: int) -> bool:
     if system.aggregation == "sum":
         return True
     grid = series.Grid(
-        system.outputs[o].universe, system.resolution, system.grid, float
+        system.outputs[o].universe, system.resolution_of(o), system.grid, float
     )
     with jax.ensure_compile_time_eval():  # numbers, also when called while tracing
         flanks = [_flanks(grid, t.shape, jnp.asarray(t.parameters)) for _, t in plan]
@@ -146,7 +146,9 @@ def moments(system: FuzzySystem, params: Params, activation, o: int, sums):
         sums: ``series.grid_sums`` or ``series.integral_sums``.
     """
     var = system.outputs[o]
-    grid = series.Grid(var.universe, system.resolution, system.grid, activation.dtype)
+    grid = series.Grid(
+        var.universe, system.resolution_of(o), system.grid, activation.dtype
+    )
     block = params.outputs[var.name]
     plan = _plan(system, o)
     flanks = [_flanks(grid, t.shape, block[t.name]) for _, t in plan]
@@ -170,7 +172,7 @@ def in_order(system: FuzzySystem, params: Params, o: int):
     """Whether the traced parameters of output ``o`` keep the neighbour order."""
     var = system.outputs[o]
     dtype = jnp.result_type(*jax.tree_util.tree_leaves(params.outputs[var.name]))
-    grid = series.Grid(var.universe, system.resolution, system.grid, dtype)
+    grid = series.Grid(var.universe, system.resolution_of(o), system.grid, dtype)
     block = params.outputs[var.name]
     flanks = [_flanks(grid, t.shape, block[t.name]) for _, t in _plan(system, o)]
     return jnp.asarray(_neighbour_only([r for r, _ in flanks], [f for _, f in flanks]))
@@ -215,7 +217,7 @@ def centroid(system, params, activation, o: int, default, sums=None, grid_path=N
     sums = sums or series.grid_sums
     var = system.outputs[o]
     if sums is series.grid_sums:  # inside the samples' range, as the grid pass
-        z = dz.grid_points(var.universe, system.resolution, system.grid)
+        z = dz.grid_points(var.universe, system.resolution_of(o), system.grid)
         bounds = tuple(float(e) for e in z[[0, -1]].astype(activation.dtype))
     else:
         bounds = var.universe

@@ -233,13 +233,21 @@ class Writer(OutputWriter, LogFiringWriter):
         if self.terms.libm or "HUGE_VAL" in firing_fn + evaluate_fn:
             includes.append("#include <math.h>")
         s = self.s
+        defuzzifiers = [
+            f"{s.defuzzifier_of(o)} on {s.resolution_of(o)} points"
+            if s.kind == "mamdani"
+            else s.defuzzifier_of(o)
+            for o in range(len(s.outputs))
+        ]
+        if s.uniform_outputs:
+            defuzzifiers = defuzzifiers[:1]
         about = (
             f"/* {self.prefix}: {s.kind}, AND {s.and_method}, OR {s.or_method}, "
             + (
                 f"implication {s.implication}, aggregation {s.aggregation}, "
-                f"{s.defuzzifier} on {s.resolution} points ({s.grid})."
+                f"{'; '.join(defuzzifiers)} ({s.grid})."
                 if s.kind == "mamdani"
-                else f"{s.defuzzifier}."
+                else f"{'; '.join(defuzzifiers)}."
             )
             + " */"
         )

@@ -15,7 +15,7 @@ import numpy as np
 
 from .. import defuzzify as dz
 from .. import firing, log_firing
-from ..inference import aggregated_output
+from ..inference import output_grid
 from ..membership import bounded_ratio, membership
 from . import _c_names as names
 from ._c_terms import CType
@@ -67,7 +67,7 @@ class OutputWriter:
                 f"the {len(z)} samples of [{v.universe[0]:g}, {v.universe[1]:g}] "
                 f"({self.s.grid})"
             )
-            if self.s.defuzzifier in ("centroid", "mom"):  # relative to the grid
+            if self.s.defuzzifier_of(o) in ("centroid", "mom"):  # relative to the grid
                 about, name, table = f"{about}, relative: in [-1, 1]", "unit", relative
             else:
                 name, table = "grid", z
@@ -159,7 +159,7 @@ class OutputWriter:
         default = self.lit(self.s.default_values()[o])
         zero, one, tiny = self.lit(0), self.lit(1), self._tiny()
         mid, half = self._span(o)
-        method = self.s.defuzzifier
+        method = self.s.defuzzifier_of(o)
         # The total decides emptiness; the weights are rescaled to a peak of 1.
         lines = [
             f"        {{ {T} peak = {zero}, total = {zero}, inv, ratio;",
@@ -295,7 +295,7 @@ class OutputWriter:
             f"        inv = peak >= {tiny} ? {one} / peak : {one};",
         ]
         default = self.lit(s.default_values()[o])
-        if s.defuzzifier == "weighted_average":
+        if s.defuzzifier_of(o) == "weighted_average":
             lines += [
                 f"        for (p = 0; p < {n}; ++p) {{",
                 "            num += (act[p] * inv) * (value[p] / scale);",
@@ -341,11 +341,9 @@ def sample_output_sets(system, params, ctype: CType):
     centroid and the mean of maximum take them)."""
     # The grids as fj.evaluate computes them inside its compiled program (which may
     # round differently from an eager ``fuzzyjax.defuzzify.grid``).
-    x = np.zeros((1, len(system.inputs)), ctype.np)
-    grids = np.asarray(aggregated_output(system, params, x).grid, ctype.np)
     result = []
     for o, v in enumerate(system.outputs):
-        z = grids[o]
+        z = np.asarray(output_grid(system, o, ctype.np), ctype.np)
         used = sorted({k for k, _ in firing.items(system, o)})
         block = params.outputs[v.name]
         sets = {

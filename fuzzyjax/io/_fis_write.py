@@ -93,6 +93,12 @@ def _norm(table: dict, value: str, what: str, fuzzylite: bool) -> str:
 def _matlab_method(s: FuzzySystem) -> str:
     """The defuzzifier by MATLAB's name: fuzzylite's leftmost / rightmost maximum
     become som / lom where every output range has one sign."""
+    given = {s.defuzzifier_of(o) for o in range(len(s.outputs))}
+    if len(given) != 1:
+        _refuse(
+            f"defuzzifiers {s.defuzzifier} (one per output): .fis has one "
+            "defuzzifier for the whole system"
+        )
     methods = {maximum_as(s.defuzzifier, v.universe, "absolute") for v in s.outputs}
     if len(methods) != 1 or None in methods:
         _refuse(
@@ -121,6 +127,11 @@ def dumps(system: FuzzySystem, params: Params, *, fuzzylite_mfs: bool = False) -
         _refuse(
             f"activation {s.activation.method!r}: .fis has no activation methods "
             "(every rule fires)"
+        )
+    if s.kind == "mamdani" and isinstance(s.resolution, tuple):
+        _refuse(
+            f"resolutions {s.resolution} (one per output): .fis has one output "
+            "grid for the whole system"
         )
     lines = []
     if s.kind == "mamdani":

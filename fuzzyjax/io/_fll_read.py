@@ -161,15 +161,18 @@ class _Reader(_Variables):
         defuzz = [self.defuzzifier(b) for b in out_blocks]
         first = defuzz[0]
         for b, d in zip(out_blocks, defuzz, strict=True):
-            if d[:3] != first[:3]:
+            if d[0] != first[0]:
                 self.fail(
                     d[3],
-                    f"output {b.name!r} has defuzzifier {b.keys['defuzzifier'][0]!r}, "
-                    f"output {out_blocks[0].name!r} has "
-                    f"{out_blocks[0].keys['defuzzifier'][0]!r} (line {first[3]}): one "
-                    "defuzzifier and resolution for all outputs is supported",
+                    f"output {b.name!r} has defuzzifier {b.keys['defuzzifier'][0]!r} "
+                    f"({d[0]}), output {out_blocks[0].name!r} has "
+                    f"{out_blocks[0].keys['defuzzifier'][0]!r} ({first[0]}, line "
+                    f"{first[3]}): Mamdani and Takagi-Sugeno outputs in one engine are "
+                    "not supported",
                 )
-        kind, defuzzifier, resolution, _ = first
+        kind = first[0]
+        defuzzifier = tuple(d[1] for d in defuzz)
+        resolutions = tuple(d[2] for d in defuzz)
         aggregation = "max"
         if kind == "mamdani":
             found = []
@@ -204,7 +207,7 @@ class _Reader(_Variables):
         defaults = []
         grid = "midpoints"
         restored = []
-        for b, v in zip(out_blocks, outputs, strict=True):
+        for b, v, resolution in zip(out_blocks, outputs, resolutions, strict=True):
             restored.append(self.restore_grid(b, v, kind, resolution))
         if kind == "mamdani" and all(r is not None for r in restored):
             grid = "endpoints"
@@ -234,7 +237,7 @@ class _Reader(_Variables):
                 aggregation=aggregation,
                 defuzzifier=defuzzifier,
                 **(
-                    {"resolution": resolution, "grid": grid}
+                    {"resolution": resolutions, "grid": grid}
                     if kind == "mamdani"
                     else {}
                 ),

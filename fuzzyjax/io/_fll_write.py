@@ -129,40 +129,33 @@ def dumps(system: FuzzySystem, params: Params) -> str:
         ]
         lines += [_term_line(v, t, "input", terms[t.name]) for t in v.terms]
     mamdani = s.kind == "mamdani"
-    methods = {maximum_as(s.defuzzifier, v.universe, "position") for v in s.outputs}
-    for v, default in zip(s.outputs, s.default_values(), strict=True):
+    for o, (v, default) in enumerate(zip(s.outputs, s.default_values(), strict=True)):
         ident, terms = outs[v.name]
         lines.append(f"OutputVariable: {ident}{_kept(v.name, ident)}")
         universe = v.universe
+        given, resolution = s.defuzzifier_of(o), s.resolution_of(o)
         if mamdani and s.grid == "endpoints":
             lo, hi = universe
             lines.append(
                 f"  # fuzzyjax: grid=endpoints lo={number(lo)} hi={number(hi)} "
                 f"(the range below is widened by half a step so that fuzzylite's "
-                f"{s.resolution} cell midpoints are these end-point samples)"
+                f"{resolution} cell midpoints are these end-point samples)"
             )
-            universe = _widen(universe, s.resolution)
+            universe = _widen(universe, resolution)
         if mamdani:
             aggregation = _inverse(_AGGREGATIONS, s.aggregation, "aggregation")
-            method = maximum_as(s.defuzzifier, v.universe, "position")
+            method = maximum_as(given, v.universe, "position")
             if method is None:
                 _refuse(
-                    f"defuzzifier {s.defuzzifier!r} (MATLAB's, by absolute value) "
+                    f"defuzzifier {given!r} (MATLAB's, by absolute value) "
                     f"differs from fuzzylite's on output {v.name!r}, whose range "
                     f"{v.universe} holds both signs"
                 )
-            if len(methods) != 1:
-                _refuse(
-                    f"defuzzifier {s.defuzzifier!r} (MATLAB's, by absolute value) "
-                    "would be fuzzylite's leftmost maximum on one output and its "
-                    "rightmost on another (ranges of opposite signs); one defuzzifier "
-                    "for all outputs is read back"
-                )
             defuzzifier = f"{_inverse(_INTEGRAL, method, 'defuzzifier')} "
-            defuzzifier += str(s.resolution)
+            defuzzifier += str(resolution)
         else:
             aggregation = "none"
-            defuzzifier = f"{_inverse(_WEIGHTED, s.defuzzifier, 'defuzzifier')} "
+            defuzzifier = f"{_inverse(_WEIGHTED, given, 'defuzzifier')} "
             defuzzifier += "TakagiSugeno"
         lines += [
             "  enabled: true",

@@ -153,8 +153,12 @@ def check_exportable(system: FuzzySystem) -> None:
             continue  # fuzzyjax's Sugeno inference does not use them
         if value not in allowed:
             _refuse(f"{setting} {value!r}")
-    if system.defuzzifier not in DEFUZZIFIERS[system.kind]:
-        _refuse(f"the {system.kind} defuzzifier {system.defuzzifier!r}")
+    for o, v in enumerate(system.outputs):
+        if system.defuzzifier_of(o) not in DEFUZZIFIERS[system.kind]:
+            _refuse(
+                f"the {system.kind} defuzzifier {system.defuzzifier_of(o)!r} "
+                f"(output {v.name!r})"
+            )
     for label, variables in (("input", system.inputs), ("output", system.outputs)):
         for v in variables:
             _check_fields(v, f"{label} {v.name!r}:")

@@ -78,7 +78,8 @@ Refused when loading (with the file, line and feature named): a negated conseque
 ``any`` hedge (``.99``), ``Type`` other than mamdani/sugeno. Refused when saving: a
 default output value other than the range's midpoint (MATLAB has no default; it returns
 the midpoint), shapes MATLAB lacks (unless ``fuzzylite_mfs``), infinite parameters other
-than trapezoid open shoulders, names containing a quote or a line break.
+than trapezoid open shoulders, names containing a quote or a line break, a defuzzifier
+or a resolution per output (a ``.fis`` has one of each for the whole system).
 """
 
 from __future__ import annotations

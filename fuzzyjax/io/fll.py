@@ -61,10 +61,12 @@ first so that fuzzylite reads the same back (refusing a rule where no order does
 Defuzzifiers: Centroid, Bisector, MeanOfMaximum, SmallestOfMaximum, LargestOfMaximum
 with a resolution N (fuzzylite samples the midpoints of N cells: ``grid="midpoints"``,
 ``resolution=N``; default 100); WeightedAverage and WeightedSum (TakagiSugeno or
-Automatic) for Sugeno systems. (fuzzylite's Bisector and MeanOfMaximum search the
-samples differently from ours and may differ by a cell.) fuzzylite 5's ``activation:
-Minimum`` / ``accumulation: Maximum`` spellings of implication and aggregation are read
-too.
+Automatic) for Sugeno systems. Each output keeps its own defuzzifier and resolution
+(``FuzzySystem.defuzzifier`` / ``resolution`` as tuples, one per output, where they
+differ); all outputs must be Mamdani or all Takagi-Sugeno. (fuzzylite's Bisector and
+MeanOfMaximum search the samples differently from ours and may differ by a cell.)
+fuzzylite 5's ``activation: Minimum`` / ``accumulation: Maximum`` spellings of
+implication and aggregation are read too.
 
 Default values: ``default: nan`` (fuzzylite: NaN when no rule fires) loads as our
 midpoint default, since our outputs are never NaN; ``save_fll`` always writes the
@@ -78,7 +80,7 @@ comment from which ``load_fll`` restores the original range.
 
 Refused when loading (with the file, line and feature named): the ``any`` hedge, rules
 mixing ``and`` and ``or``, outputs used as inputs (chained engines), per-output
-differences in defuzzifier, resolution or aggregation, terms we lack (Binary, Function,
+differences in aggregation, terms we lack (Binary, Function,
 ...), a height other than 1, an activation other than General over several RuleBlocks,
 lock-previous, lock-range on inputs or Sugeno outputs, disabled variables or rule
 blocks. Refused when saving: parameters that break a shape's rules.

@@ -108,6 +108,11 @@ class Type2System:
                 f"system {self.base.name!r} defuzzifies by {self.base.defuzzifier!r}; "
                 "type reduction is a centroid, so the base system needs 'centroid'"
             )
+        if isinstance(self.base.resolution, tuple):
+            raise ValueError(
+                f"system {self.base.name!r} has one resolution per output "
+                f"{self.base.resolution}; type reduction here needs one for all"
+            )
         op.check_method("type_reduction", self.type_reduction, TYPE_REDUCTIONS)
         op.check_method("blur", self.blur, BLURS)
         if self.max_iterations is not None and (
