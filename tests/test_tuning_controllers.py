@@ -12,6 +12,7 @@ import pytest
 from dynamics import controllers as dc
 from tuning.paper import command as cli
 from tuning.paper import controllers as tc
+from tuning.paper import spaces as ts
 
 # Small: 2 paths of 5 s, 8 particles, 2 iterations. The type-2 run skips refinement
 # and the noisy evaluation to keep its compile time down.
@@ -41,12 +42,13 @@ def test_small_run(controller, tmp_path):
         assert (tmp_path / name).is_file() and (tmp_path / name).stat().st_size > 0
     assert not (tmp_path / "tuned.fis").exists()
     best = json.loads((tmp_path / "best.json").read_text())
-    spec = tc.spec(controller)
+    space = tc.spec(controller).space()
     assert best["controller"] == controller
     vector = np.array(best["vector"])
-    assert vector.shape == (len(spec.names),)
-    assert np.all(vector >= np.array(spec.lower)) and np.all(
-        vector <= np.array(spec.upper)
+    assert vector.shape == (len(space.names),)
+    assert list(best["names"]) == list(space.names)
+    assert np.all(vector >= np.array(space.lower)) and np.all(
+        vector <= np.array(space.upper)
     )
     # The swarm starts at the default, so the tuned cost is never worse on the
     # training objective.
@@ -76,7 +78,7 @@ def test_resume_checks_controller(tmp_path):
 
 def test_smc_mapping_round_trips():
     _, default = dc.make("sliding_mode")
-    decode = tc.SMCDecoder(default)
+    decode = ts.SMCDecoder(default)
     assert all(
         bool(jnp.allclose(a, b))
         for a, b in zip(
@@ -85,8 +87,8 @@ def test_smc_mapping_round_trips():
     )
     x = jax.random.uniform(jax.random.key(0), (7,), minval=-1.0, maxval=1.0)
     params = decode(x)
-    assert all(float(getattr(params, k)) > 0 for k in tc.SMC_NAMES)
-    np.testing.assert_allclose(tc.smc_vector(params), x, atol=1e-5)
+    assert all(float(getattr(params, k)) > 0 for k in ts.SMC_NAMES)
+    np.testing.assert_allclose(ts.smc_vector(params), x, atol=1e-5)
     # Outside the box: clipped to a tenth / ten times the default.
     far = decode(jnp.full(7, 5.0))
     np.testing.assert_allclose(float(far.k_along), 50.0, rtol=1e-5)
@@ -94,18 +96,18 @@ def test_smc_mapping_round_trips():
 
 def test_type2_mapping_round_trips():
     _, published = dc.make("fuzzy_type2", footprint=0.1)
-    decode = tc.Type2Decoder(published)
-    x = jnp.asarray(tc.TYPE2_PUBLISHED_VECTOR, jnp.float32)
+    decode = ts.Type2Decoder(published)
+    x = jnp.asarray(ts.TYPE2_PUBLISHED_VECTOR, jnp.float32)
     assert all(
         bool(jnp.allclose(a, b, atol=1e-5))
         for a, b in zip(
             jax.tree.leaves(decode(x)), jax.tree.leaves(published), strict=True
         )
     )
-    y = tc.type2_project(
+    y = ts.type2_project(
         jnp.asarray([10.0, -20.0, 170.0, -90.0, -150.0, 30.0, 5.0, 60.0, 90.0, 80.0])
     )
     assert float(y[9]) == 50.0  # footprint clipped to 0.5
-    np.testing.assert_allclose(tc.type2_vector(decode(y)), y, atol=1e-4)
+    np.testing.assert_allclose(ts.type2_vector(decode(y)), y, atol=1e-4)
     for f in decode(y).fuzzy.footprint.values():
         assert float(f) == pytest.approx(0.5)

@@ -3,7 +3,8 @@
 A ``SearchSpace`` is what every optimiser of ``tuning`` sees: the box ``[lower,
 upper]`` of flat decision vectors, ``decode(vector) -> params`` (differentiable, so
 the same space serves PSO, the GA and gradient refinement), its inverse ``encode``,
-a projection onto the box and named reference points (``"initial"``, ...).
+a projection onto the box (a clip, or the layout's own ``repair``: an order
+repair, say) and named reference points (``"initial"``, ...).
 
 ``SearchSpace`` is a pytree: the bounds, the points and the data that ``decode``
 needs (the parameters that are not searched, say) are leaves; the layout (how a
@@ -32,11 +33,13 @@ class FunctionLayout:
         decode_fn: ``(data, vector) -> params``.
         encode_fn: ``(data, params) -> vector``.
         names: a name for every coordinate of the vector.
+        repair: ``vector -> vector`` into the box, or ``None`` (a clip).
     """
 
     decode_fn: Any
     encode_fn: Any
     names: tuple[str, ...]
+    repair: Any = None
 
     def decode(self, data, vector):
         return self.decode_fn(data, vector)
@@ -52,7 +55,9 @@ class SearchSpace:
         lower: lower bounds, ``(d,)``.
         upper: upper bounds, ``(d,)``.
         layout: static, hashable object with ``decode(data, vector)``,
-            ``encode(data, params)`` and ``names`` (one per coordinate).
+            ``encode(data, params)``, ``names`` (one per coordinate) and
+            optionally ``repair`` (a static ``vector -> vector`` map into the
+            box that ``project`` applies instead of a clip; ``None``: a clip).
         data: a pytree of arrays that ``layout`` needs (traced).
         points: named reference vectors ``{name: (d,)}``, e.g. ``"initial"``.
     """
@@ -65,11 +70,14 @@ class SearchSpace:
         self.points = dict(points or {})
 
     @classmethod
-    def from_functions(cls, lower, upper, decode, encode, *, names=None, points=None):
+    def from_functions(
+        cls, lower, upper, decode, encode, *, names=None, points=None, repair=None
+    ):
         """A space from ``decode(vector) -> params`` and ``encode(params) -> vector``.
 
-        The functions are static (compared by identity); the bounds and points
-        are leaves.
+        The functions (and ``repair``, a ``vector -> vector`` map into the box
+        used instead of a clip) are static, compared by identity; the bounds and
+        points are leaves.
 
         Raises:
             ValueError: bounds of different shapes, not finite, or not ordered.
@@ -78,7 +86,7 @@ class SearchSpace:
         names = tuple(names or (f"x{i}" for i in range(lower.shape[0])))
         if len(names) != lower.shape[0]:
             raise ValueError(f"{len(names)} names for {lower.shape[0]} coordinates")
-        layout = FunctionLayout(_drop_data(decode), _drop_data(encode), names)
+        layout = FunctionLayout(_drop_data(decode), _drop_data(encode), names, repair)
         return cls(lower, upper, layout, None, points)
 
     @property
@@ -97,8 +105,16 @@ class SearchSpace:
         """The vector of parameters that ``decode`` can produce."""
         return self.layout.encode(self.data, params)
 
+    @property
+    def repair(self):
+        """The layout's static map into the box, or ``None`` (``project`` clips)."""
+        return getattr(self.layout, "repair", None)
+
     def project(self, vector):
-        """The nearest vector of the box (every vector of the box decodes validly)."""
+        """The vector of the box for ``vector``: the layout's ``repair`` where it
+        has one, else the nearest (every vector of the box decodes validly)."""
+        if self.repair is not None:
+            return self.repair(vector)
         return jnp.clip(vector, self.lower, self.upper)
 
     def point(self, name: str):

@@ -65,6 +65,8 @@ def _refine(problem, start, steps, optimizer, learning_rate, clip_norm, patience
 jit_chunk = jax.jit(_chunk, static_argnums=(0, 4, 5))
 jit_refine = jax.jit(_refine, static_argnums=(2, 3, 4, 5, 6))
 jit_cost = jax.jit(lambda problem, z: problem(z))
+# The first population in one compiled call (its arithmetic fused as in the chunks').
+jit_init = jax.jit(strategy_.init_state, static_argnums=(0,))
 
 
 class Stages:

@@ -34,7 +34,8 @@ from . import pso as pso_
 from . import sharding as sharding_
 from . import strategy as strategy_
 from .space import SearchSpace
-from .stages import Stages, jit_cost
+from .space_cost import SpaceCost, as_cost
+from .stages import Stages, jit_cost, jit_init
 
 STRATEGIES = ("pso", "none")
 
@@ -46,7 +47,8 @@ class TuneResult(NamedTuple):
         vector: the best decision vector, ``(d,)``.
         params: ``space.decode(vector)``.
         cost: its cost.
-        initial_cost: the cost of the space's ``"initial"`` point.
+        initial_cost: the cost of the space's ``initial`` point (``None``
+            without one).
         validation_cost: the validation cost of ``vector`` (``None`` without one).
         initial_validation_cost: that of the initial point (``None`` without one).
         history: rows ``(stage, iteration, best cost, mean or current cost)``.
@@ -74,58 +76,6 @@ class TuneResult(NamedTuple):
     refine_best_step: int
     refinement: dict
     ga: Any
-
-
-class SpaceCost:
-    """``cost(space.decode(vector))``: a pytree of the space and the cost."""
-
-    def __init__(self, space, cost, normalized=False):
-        self.space, self.cost, self.normalized = space, cost, normalized
-
-    def vector(self, z):
-        if not self.normalized:
-            return z
-        return self.space.lower + z * (self.space.upper - self.space.lower)
-
-    def __call__(self, z):
-        return self.cost(self.space.decode(self.vector(z)))
-
-    def batch(self, population):
-        return jax.vmap(self)(population)
-
-    def project(self, z):
-        if self.normalized:
-            return jnp.clip(z, 0.0, 1.0)
-        return self.space.project(z)
-
-
-class StaticCost:
-    """A plain function as a cost: no leaves, the function itself static."""
-
-    def __init__(self, fn):
-        self.fn = fn
-
-    def __call__(self, params):
-        return self.fn(params)
-
-
-jax.tree_util.register_pytree_node(
-    StaticCost, lambda c: ((), c.fn), lambda fn, _: StaticCost(fn)
-)
-
-
-def as_cost(cost):
-    """``cost`` as a pytree: a function that is a leaf becomes a ``StaticCost``."""
-    if cost is not None and jax.tree_util.all_leaves([cost]) and callable(cost):
-        return StaticCost(cost)
-    return cost
-
-
-jax.tree_util.register_pytree_node(
-    SpaceCost,
-    lambda c: ((c.space, c.cost), c.normalized),
-    lambda normalized, leaves: SpaceCost(*leaves, normalized),
-)
 
 
 def as_key(key):
@@ -163,10 +113,14 @@ class _Array:
 
 
 @functools.lru_cache(maxsize=16)
-def _swarm(particles, topology, lower, upper):
+def _swarm(particles, topology, lower, upper, repair):
     # one strategy per setting, so that repeated runs reuse the compiled chunks
     return pso_.pso(
-        particles, jnp.asarray(lower.a), jnp.asarray(upper.a), topology=topology
+        particles,
+        jnp.asarray(lower.a),
+        jnp.asarray(upper.a),
+        topology=topology,
+        repair=repair,
     )
 
 
@@ -196,8 +150,12 @@ def tune(
     normalize: bool = True,
     topology: str = "global",
     seed_points=("initial",),
+    initial: str | None = "initial",
+    refine_cost=None,
     ga=None,
+    ga_key=None,
     validation=None,
+    settings: dict | None = None,
     checkpoint=None,
     resume: bool = False,
     progress=None,
@@ -223,8 +181,18 @@ def tune(
         normalize: refine in coordinates scaled to the unit box.
         topology: the swarm's ``"global"`` or ``"ring"`` topology.
         seed_points: names of the space's points placed in the first swarm.
-        ga: ``None`` or a GA stage (``tuning.RuleSearch``).
+        initial: the name of the space's point that the result is never worse
+            than (the start of strategy ``"none"``); ``None``: no such point
+            (the swarm's best stands; ``initial_cost`` is ``None``).
+        refine_cost: the cost that the refinement differentiates, with the same
+            values as ``cost`` (a truncated rollout, say); default ``cost``.
+        ga: ``None`` or a GA stage (``tuning.RuleSearch``, or any object with
+            its ``generations``, ``config``, ``problem``, ``strategy`` and
+            ``result``).
+        ga_key: the GA's PRNG key or seed (default ``fold_in(key, 1)``).
         validation: an optional second cost, reported, never optimised.
+        settings: the caller's own settings (JSON values), kept in the
+            checkpoint's configuration: a resume with other ones is refused.
         checkpoint: a ``.npz`` path written after every chunk, or ``None``.
         resume: continue from ``checkpoint`` when it exists.
         progress: ``progress(stage, done, total, best_cost)`` or ``None``.
@@ -241,14 +209,20 @@ def tune(
             checkpoint that does not belong to this run or is corrupt.
     """
     _check(strategy, particles, iterations, refine_steps, chunk)
+    if initial is None and strategy == "none":
+        raise ValueError('strategy "none" starts from the initial point: name one')
     if refine_patience is not None:
         _check_integer("refine_patience", refine_patience, 1)
     key = as_key(key)
     cost, validation = as_cost(cost), as_cost(validation)
+    refine_cost = cost if refine_cost is None else as_cost(refine_cost)
+    ga_key = jax.random.fold_in(key, 1) if ga_key is None else as_key(ga_key)
     dtype = space.lower.dtype
     problem = SpaceCost(space, cost, False)
-    initial = jnp.asarray(space.point("initial"), dtype)
-    initial_cost = float(strategy_.finite_or_inf(jit_cost(problem, initial)))
+    initial_name, initial, initial_cost = initial, None, None
+    if initial_name is not None:
+        initial = jnp.asarray(space.point(initial_name), dtype)
+        initial_cost = float(strategy_.finite_or_inf(jit_cost(problem, initial)))
     config = {
         "strategy": strategy,
         "particles": particles,
@@ -261,9 +235,12 @@ def tune(
         "normalize": bool(normalize),
         "topology": topology,
         "seed_points": list(seed_points),
+        "initial": initial_name,
         "key": np.asarray(jax.random.key_data(key)).tolist(),
+        "ga_key": np.asarray(jax.random.key_data(ga_key)).tolist(),
         "space": _fingerprint(space),
         "ga": None if ga is None else ga.config(),
+        "settings": settings,
     }
     run = Stages(checkpoint, config, progress, resume, chunk)
     if sharding == "auto":
@@ -273,10 +250,16 @@ def tune(
             sharding = None
     # -- PSO
     if strategy == "pso":
-        swarm = _swarm(particles, topology, _Array(space.lower), _Array(space.upper))
+        swarm = _swarm(
+            particles,
+            topology,
+            _Array(space.lower),
+            _Array(space.upper),
+            space.repair,
+        )
         seeds = [space.point(name) for name in seed_points]
         state = seeded_swarm(
-            swarm, strategy_.init_state(swarm, key), [jnp.asarray(s) for s in seeds]
+            swarm, jit_init(swarm, key), [jnp.asarray(s) for s in seeds]
         )
         state = run.population_stage(
             "pso", swarm, problem, strategy_.run_key(key), state, iterations, sharding
@@ -284,11 +267,11 @@ def tune(
         pso_vector, pso_cost = state.global_best_position, float(state.global_best_cost)
     else:
         pso_vector, pso_cost = initial, initial_cost
-    if not pso_cost <= initial_cost:
+    if initial is not None and not pso_cost <= initial_cost:
         pso_vector, pso_cost = initial, initial_cost
     # -- refinement
     refined = run.refine_stage(
-        SpaceCost(space, cost, normalize),
+        SpaceCost(space, refine_cost, normalize),
         pso_vector,
         pso_cost,
         refine_steps,
@@ -301,8 +284,7 @@ def tune(
     if ga is not None:
         problem_ga, seed = ga.problem(cost, params)
         gen = ga.strategy(problem_ga, seed, dtype)
-        ga_key = jax.random.fold_in(key, 1)
-        state = strategy_.init_state(gen, ga_key)
+        state = jit_init(gen, ga_key)
         state = run.population_stage(
             "ga",
             gen,
@@ -321,7 +303,9 @@ def tune(
         cost=best,
         initial_cost=initial_cost,
         validation_cost=_maybe(validation, params),
-        initial_validation_cost=_maybe(validation, space.decode(initial)),
+        initial_validation_cost=(
+            None if initial is None else _maybe(validation, space.decode(initial))
+        ),
         history=run.history,
         times=run.times,
         pso_cost=pso_cost,

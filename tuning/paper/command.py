@@ -26,8 +26,8 @@ with the reference decisions as its first particles. Outputs: ``best.json``
 ``summary.md``, ``convergence.png`` and ``trajectories.png``; no .fis / .fll (those
 formats hold neither a sliding-mode law nor interval type-2 sets).
 
-This module parses and checks the options; ``tuning.paper.stages`` runs the
-stages and ``tuning.paper.outputs`` writes the files.
+This module parses and checks the options; ``tuning.paper.run`` runs them on
+``tuning.tune`` and ``tuning.paper.outputs`` writes the files.
 """
 
 from __future__ import annotations
@@ -46,6 +46,7 @@ from ..options import (
     real,
 )
 from .controllers import CONTROLLERS
+from .rules import GA_ELITISM as GA_ELITISM
 
 DEFAULT_OUT = "runs/tuning"
 CHECKPOINT = "checkpoint.npz"
@@ -75,12 +76,9 @@ RESULT_OPTIONS = (
     "seed",
     "dtype",
 )
-# Options of checkpoints written before the option existed: their value then.
-OPTION_BEFORE = {"controller": "fuzzy", "refine_patience": 0}
 EVAL_SEED_OFFSET = 7919  # evaluation noise seeds differ from the training ones
 
 
-GA_ELITISM = 2  # the GA's elite members; the population must be larger
 # Upper bounds of the sizes: beyond them a run does not fit in memory (or a day).
 MAX_POPULATION = 100_000
 MAX_STEPS = 1_000_000
@@ -281,7 +279,8 @@ def parse(argv=None) -> argparse.Namespace:
 
 def settings(**options) -> argparse.Namespace:
     """The options of a run given by name (``particles=16``, ``ga=True``, ...),
-    the others at their defaults, checked as on the command line.
+    the others at their defaults, checked as on the command line (for
+    ``tuning.paper.run.execute``, which runs them on ``tuning.tune``).
 
     Raises:
         ValueError: for a name that is not an option.
@@ -296,18 +295,6 @@ def settings(**options) -> argparse.Namespace:
     return args
 
 
-def execute(args: argparse.Namespace, on_checkpoint=None) -> dict:
-    """Run the checked options ``args`` (``parse`` or ``settings``); returns the
-    content of ``best.json`` plus the summary's cost columns."""
-    if args.dtype == "float64":
-        import jax
-
-        jax.config.update("jax_enable_x64", True)
-    from .stages import Run
-
-    return Run(args, on_checkpoint)()
-
-
 def run(argv=None, on_checkpoint=None) -> dict:
     """Parse ``argv`` and run; raises ``UsageError`` or ``CheckpointError``.
 
@@ -319,6 +306,8 @@ def run(argv=None, on_checkpoint=None) -> dict:
     Returns:
         The content of ``best.json`` plus the summary's cost columns.
     """
+    from .run import execute
+
     return execute(parse(argv), on_checkpoint)
 
 

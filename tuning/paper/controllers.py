@@ -1,29 +1,20 @@
-"""The paper's controllers ``python -m tuning`` can tune, each with its decision.
+"""The paper's controllers ``python -m tuning`` can tune, each with its search space.
 
 Every controller is tuned on the same cost as the paper's FLC (eq. 3.1c over the
-chosen paths, plain or robust: ``tuning.paper.objectives.tracking_objective``), so the
-same PSO, refinement and checkpoints apply; only the decision, its bounds, its
-repair and its reference points differ.
+chosen paths, plain or robust: ``tuning.paper.objectives.tracking_objective``) by
+the same ``tuning.tune``; only the search space (``tuning.paper.spaces``: bounds,
+decoder, repair, reference points) differs.
 
-- ``"fuzzy"``: the paper's FLC, the nine peaks of ``tuning.paper.objectives`` (Section
-  3.1).
-- ``"sliding_mode"``: the fuzzy sliding-mode controller
-  (``dynamics.sliding_mode``). The decision is its seven gains in log space,
-  ``x_i = log10(g_i / g_i^default)`` in ``[-1, 1]`` (every gain between a tenth of
-  and ten times its default, always positive), in the order of
-  ``dynamics.sliding_mode.GAIN_NAMES``; the switching system keeps its default
-  sets. ``x = 0`` is the default controller.
+- ``"fuzzy"``: the paper's FLC, its nine peaks (Section 3.1).
+- ``"sliding_mode"``: the fuzzy sliding-mode controller (``dynamics.sliding_mode``),
+  its seven gains in log space; the switching system keeps its default sets.
 - ``"fuzzy_type2"``: the paper's FLC with interval type-2 sets
-  (``dynamics.fuzzy_type2``). The decision is the paper's nine peaks (same order,
-  bounds and order repair as the FLC) and a tenth number, ``100 f``: one footprint
-  ``f`` in ``[0, 0.5]`` shared by every variable, in percent so that a refinement
-  step of a few tenths moves it as little as it moves a peak (in degrees or mm).
+  (``dynamics.fuzzy_type2``), its nine peaks and one shared footprint.
 
-Reference points (``ControllerSpec.references``), evaluated beside the tuned
-controller in the summary and placed as the swarm's first particles:
-``"default"`` (the FLC's evenly spaced peaks; the SMC's default gains; the type-2
-FLC's evenly spaced peaks with footprint 0.1) and, for the FLC and the type-2 FLC,
-``"published"`` (the paper's PSO optimum; for type-2 with footprint 0.1).
+The space's reference points (``"default"``, and ``"published"`` where the paper
+gives one) are evaluated beside the tuned controller in the summary; for the
+sliding-mode and type-2 controllers they are the swarm's first particles
+(``ControllerSpec.seed_points``).
 """
 
 from __future__ import annotations
@@ -32,147 +23,40 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import jax
-import jax.numpy as jnp
-import numpy as np
 
 from dynamics import controllers as dc
 from dynamics import fuzzy_type2, sliding_mode
 
-from . import objectives
-
-# --- the fuzzy sliding-mode controller ------------------------------------------
-
-SMC_NAMES = sliding_mode.GAIN_NAMES
-SMC_DEFAULT_GAINS = np.array([sliding_mode.DEFAULT_GAINS[k] for k in SMC_NAMES])
-SMC_DECADES = 1.0  # every gain in [10^-1, 10^1] times its default
-SMC_LOWER = (-SMC_DECADES,) * len(SMC_NAMES)
-SMC_UPPER = (SMC_DECADES,) * len(SMC_NAMES)
-SMC_DEFAULT_VECTOR = (0.0,) * len(SMC_NAMES)
-
-
-def smc_project(vector):
-    """Clip the SMC decision into ``[SMC_LOWER, SMC_UPPER]``."""
-    vector = jnp.asarray(vector)
-    return jnp.clip(vector, -SMC_DECADES, SMC_DECADES)
+from ..space import SearchSpace
+from . import objectives, spaces
 
 
 @jax.tree_util.register_dataclass
 @dataclass(frozen=True, eq=False)
-class SMCDecoder:
-    """``vector (7,) -> SlidingModeParams``: ``g_i = g_i^default 10^{x_i}``."""
+class Decode:
+    """``vector -> params``: a space's ``decode`` as a pytree (``params_fn``)."""
 
-    base: sliding_mode.SlidingModeParams
+    space: SearchSpace
 
     def __call__(self, vector):
-        dtype = self.base.k_along.dtype
-        vector = smc_project(jnp.asarray(vector, dtype))
-        gains = jnp.asarray(SMC_DEFAULT_GAINS, dtype) * 10.0**vector
-        return self.base._replace(
-            **{name: gains[i] for i, name in enumerate(SMC_NAMES)}
-        )
+        return self.space.decode(vector)
 
 
-def smc_vector(params: sliding_mode.SlidingModeParams):
-    """The decision of ``params``' gains (the inverse of ``SMCDecoder``)."""
-    gains = jnp.stack([jnp.asarray(getattr(params, k)) for k in SMC_NAMES])
-    return jnp.log10(gains / jnp.asarray(SMC_DEFAULT_GAINS, gains.dtype))
+def _fuzzy(dtype):
+    controller, base = dc.paper_fuzzy(dtype=dtype)
+    return controller, spaces.flc_space(base, dtype)
 
 
-def sliding_mode_objective(paths=objectives.PATH_NAMES, *, dtype=None, **kwargs):
-    """The eq. (3.1c) objective of the fuzzy sliding-mode controller's gains.
-
-    Args:
-        paths: names from ``PATH_NAMES``.
-        dtype: parameter and path dtype.
-        **kwargs: as for ``tuning.paper.objectives.tracking_objective``.
-
-    Returns:
-        A ``TrackingObjective`` whose decision is ``log10(gains / defaults)``.
-    """
+def _sliding_mode(dtype):
     controller, base = sliding_mode.fuzzy_sliding_mode(dtype=dtype)
-    return objectives.tracking_objective(
-        controller, SMCDecoder(base), paths, dtype=dtype, **kwargs
-    )
+    return controller, spaces.smc_space(base, dtype)
 
 
-# --- the interval type-2 FLC ----------------------------------------------------
-
-TYPE2_NAMES = (*objectives.VECTOR_NAMES, "footprint_percent")
-TYPE2_MAX_FOOTPRINT = 0.5
-TYPE2_DEFAULT_FOOTPRINT = 0.1
-TYPE2_LOWER = (*objectives.PAPER_LOWER, 0.0)
-TYPE2_UPPER = (*objectives.PAPER_UPPER, 100.0 * TYPE2_MAX_FOOTPRINT)
-TYPE2_DEFAULT_VECTOR = (
-    *objectives.DEFAULT_VECTOR,
-    100.0 * TYPE2_DEFAULT_FOOTPRINT,
-)
-TYPE2_PUBLISHED_VECTOR = (
-    *objectives.PUBLISHED_VECTOR,
-    100.0 * TYPE2_DEFAULT_FOOTPRINT,
-)
-
-
-def type2_project(vector):
-    """Clip and order the nine peaks (``project_vector``), clip the footprint."""
-    vector = jnp.asarray(vector)
-    peaks = objectives.project_vector(vector[:9])
-    footprint = jnp.clip(vector[9:], 0.0, 100.0 * TYPE2_MAX_FOOTPRINT)
-    return jnp.concatenate([peaks, footprint])
-
-
-@jax.tree_util.register_dataclass
-@dataclass(frozen=True, eq=False)
-class Type2Decoder:
-    """``vector (10,) -> Type2FuzzyParams``: peaks (order repaired) into the base
-    system, ``vector[9] / 100`` as every variable's footprint."""
-
-    base: fuzzy_type2.Type2FuzzyParams
-
-    def __call__(self, vector):
-        import fuzzyjax as fj
-
-        vector = jnp.asarray(vector, self.base.distance_scale.dtype)
-        peaks = objectives.order_vector(vector[:9])
-        f = jnp.clip(vector[9], 0.0, 100.0 * TYPE2_MAX_FOOTPRINT) / 100.0
-        fuzzy = self.base.fuzzy
-        base = fj.presets.vector_to_params(peaks, fuzzy.base)
-        footprint = {k: f for k in fuzzy.footprint}
-        return self.base._replace(fuzzy=fuzzy._replace(base=base, footprint=footprint))
-
-
-def type2_vector(params: fuzzy_type2.Type2FuzzyParams):
-    """The decision of ``params`` (the inverse of ``Type2Decoder`` for ordered peaks
-    and a footprint shared by every variable)."""
-    import fuzzyjax as fj
-
-    peaks = fj.presets.params_to_vector(params.fuzzy.base)
-    footprint = jnp.asarray(list(params.fuzzy.footprint.values()))
-    return jnp.concatenate([peaks, 100.0 * footprint[:1].astype(peaks.dtype)])
-
-
-def type2_objective(
-    paths=objectives.PATH_NAMES, *, type_reduction="km", dtype=None, **kwargs
-):
-    """The eq. (3.1c) objective of the type-2 FLC's peaks and shared footprint.
-
-    Args:
-        paths: names from ``PATH_NAMES``.
-        type_reduction: ``"km"`` (Karnik-Mendel), ``"eiasc"`` or ``"exhaustive"``.
-        dtype: parameter and path dtype.
-        **kwargs: as for ``tuning.paper.objectives.tracking_objective``.
-
-    Returns:
-        A ``TrackingObjective`` whose decision is the nine peaks and ``100 f``.
-    """
+def _fuzzy_type2(dtype):
     controller, base = fuzzy_type2.paper_fuzzy_type2(
-        TYPE2_DEFAULT_FOOTPRINT, type_reduction=type_reduction, dtype=dtype
+        spaces.TYPE2_DEFAULT_FOOTPRINT, dtype=dtype
     )
-    return objectives.tracking_objective(
-        controller, Type2Decoder(base), paths, dtype=dtype, **kwargs
-    )
-
-
-# --- the table ------------------------------------------------------------------
+    return controller, spaces.type2_space(base, dtype)
 
 
 @dataclass(frozen=True)
@@ -182,69 +66,63 @@ class ControllerSpec:
     Attributes:
         name: one of ``CONTROLLERS``.
         title: a human name.
-        build: ``(paths, **tracking_objective kwargs) -> TrackingObjective``.
-        lower: lower bounds of the decision.
-        upper: upper bounds of the decision.
-        project: ``(d,) -> (d,)``, into the box (and ordered, for peaks).
-        names: the decision's coordinate names.
-        references: ``{label: decision}`` shown beside the tuned controller.
+        make: ``dtype -> (dynamics controller, SearchSpace)``.
+        seed_points: the space's points placed as the swarm's first particles.
         learning_rate: the refinement's default Adam step, in decision units.
         units: the decision's units, in words.
     """
 
     name: str
     title: str
-    build: Callable
-    lower: tuple
-    upper: tuple
-    project: Callable
-    names: tuple
-    references: dict
+    make: Callable
+    seed_points: tuple[str, ...]
     learning_rate: float
     units: str
 
-    def bounds(self, dtype=None):
-        """``(lower, upper)`` as arrays."""
-        return jnp.asarray(self.lower, dtype), jnp.asarray(self.upper, dtype)
+    def space(self, dtype=None) -> SearchSpace:
+        """The controller's search space."""
+        return self.make(dtype)[1]
+
+    def problem(self, paths, *, dtype=None, **kwargs):
+        """``(space, cost)``: the space and the eq. (3.1c) cost of the controller's
+        parameters (``kwargs`` as for ``objectives.tracking_objective``), the two
+        that ``tuning.tune`` takes."""
+        controller, space = self.make(dtype)
+        cost = objectives.tracking_objective(
+            controller, objectives.IDENTITY, paths, dtype=dtype, **kwargs
+        )
+        return space, cost
+
+    def objective(self, paths, *, dtype=None, **kwargs):
+        """The eq. (3.1c) cost of a decision vector: ``cost(space.decode(x))``."""
+        controller, space = self.make(dtype)
+        return objectives.tracking_objective(
+            controller, Decode(space), paths, dtype=dtype, **kwargs
+        )
 
 
 SPECS = {
     "fuzzy": ControllerSpec(
         "fuzzy",
         "the paper's fuzzy controller",
-        objectives.paper_objective,
-        objectives.PAPER_LOWER,
-        objectives.PAPER_UPPER,
-        objectives.project_vector,
-        objectives.VECTOR_NAMES,
-        {
-            "default": objectives.DEFAULT_VECTOR,
-            "published": objectives.PUBLISHED_VECTOR,
-        },
+        _fuzzy,
+        (),
         0.2,
         "peaks in deg (e_theta) and mm (e_d)",
     ),
     "sliding_mode": ControllerSpec(
         "sliding_mode",
         "the fuzzy sliding-mode controller",
-        sliding_mode_objective,
-        SMC_LOWER,
-        SMC_UPPER,
-        smc_project,
-        SMC_NAMES,
-        {"default": SMC_DEFAULT_VECTOR},
+        _sliding_mode,
+        ("default",),
         0.01,
         "log10 of each gain over its default",
     ),
     "fuzzy_type2": ControllerSpec(
         "fuzzy_type2",
         "the interval type-2 fuzzy controller",
-        type2_objective,
-        TYPE2_LOWER,
-        TYPE2_UPPER,
-        type2_project,
-        TYPE2_NAMES,
-        {"default": TYPE2_DEFAULT_VECTOR, "published": TYPE2_PUBLISHED_VECTOR},
+        _fuzzy_type2,
+        ("default", "published"),
         0.2,
         "peaks in deg (e_theta) and mm (e_d); the shared footprint in percent",
     ),

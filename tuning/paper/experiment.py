@@ -158,7 +158,7 @@ def entries(records: dict):
     import fuzzyjax as fj
 
     from .. import rulebase
-    from .controllers import Type2Decoder
+    from .spaces import type2_space
 
     record = records["tuning"]
     rows = baseline_entries()
@@ -200,7 +200,7 @@ def entries(records: dict):
             "fuzzy_type2", footprint=0.1, type_reduction="exhaustive"
         )
         vector = jnp.asarray(records["tuning_type2"]["vector"], jnp.float32)
-        tuned_type2 = Type2Decoder(base)(vector)
+        tuned_type2 = type2_space(base).decode(vector)
         label = (
             "Interval type-2 FLC, peaks and footprint tuned "
             f"(footprint {float(vector[9]) / 100:.3g})"

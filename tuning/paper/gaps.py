@@ -14,16 +14,16 @@ import jax.numpy as jnp
 from dynamics import controllers as ctl
 
 from .. import gaps
-from . import objectives
+from . import objectives, spaces
 
 
 def paper_spaced(vector, fraction: float):
     """The paper's nine numbers, order-repaired, then spaced by ``fraction`` of
     each universe (``(9,)`` in paper order)."""
-    vector = objectives.order_vector(jnp.asarray(vector))
-    order = objectives._HEADING_ORDER
+    vector = spaces.order_vector(jnp.asarray(vector))
+    order = spaces._HEADING_ORDER
     heading = gaps.spaced(vector[order], -180.0, 180.0, 360.0 * fraction)
-    heading = heading[objectives._HEADING_BACK]
+    heading = heading[spaces._HEADING_BACK]
     distance = gaps.spaced(vector[5:], 0.0, 100.0, 100.0 * fraction, first_fixed=True)
     return jnp.concatenate([heading, distance])
 

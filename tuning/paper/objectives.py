@@ -11,20 +11,9 @@ of the decision) and the per-path cost is the mean, or a high quantile, over the
 seeds, all vmapped.
 
 The decision of ``paper_objective`` is the paper's nine numbers in the paper's order
-``(a0, a1, a2, a3, a4, b1, b2, b3, b4)`` (Section 3.1): the e_theta peaks of ZA, PA,
-VPA, NA, VNA (deg) and the e_d peaks of SD, MD, LD, VLD (mm; ZD stays at 0).
-
-Bounds (``PAPER_LOWER``, ``PAPER_UPPER``): every e_theta peak in ``[-180, 180]`` deg
-(the heading error's range) and every e_d peak in ``[0, 100]`` mm (the e_d universe;
-the published VLD peak is 54.6 mm).
-
-Order: the partitions are kept ordered by *repair*, not by a re-parametrisation: the
-optimisers search the paper's own numbers in the box, and ``order_vector`` sorts
-each partition's peaks (e_theta: ``a4 <= a3 <= a0 <= a1 <= a2``; e_d:
-``0 <= b1 <= ... <= b4``) after every PSO move and every refinement step. The cost
-also decodes through ``order_vector``, so it is a total function on the box (a
-permuted vector is the same controller); sorting is piecewise a permutation, so
-gradients pass through it. Equal peaks give a degenerate but valid set.
+(Section 3.1); its bounds, order repair and decoder are ``tuning.paper.spaces``'
+(re-exported here). ``IDENTITY`` as the ``params_fn`` gives the cost of controller
+parameters, which ``tuning.tune`` composes with a space's ``decode``.
 """
 
 from __future__ import annotations
@@ -34,48 +23,34 @@ from dataclasses import dataclass, field
 
 import jax
 import jax.numpy as jnp
-import numpy as np
 
 import dynamics as dyn
-import fuzzyjax as fj
 from dynamics import controllers as ctl
+
+from .spaces import DEFAULT_VECTOR as DEFAULT_VECTOR
+from .spaces import PAPER_LOWER as PAPER_LOWER
+from .spaces import PAPER_UPPER as PAPER_UPPER
+from .spaces import PUBLISHED_VECTOR as PUBLISHED_VECTOR
+from .spaces import VECTOR_NAMES as VECTOR_NAMES
+from .spaces import VectorDecoder as VectorDecoder
+from .spaces import order_vector as order_vector
+from .spaces import paper_bounds as paper_bounds
+from .spaces import project_vector as project_vector
 
 PATH_NAMES = dyn.paths.PATH_NAMES
 REDUCTIONS = ("mean", "quantile")
 
-# Section 3.1's nine numbers: e_theta peaks (deg) then e_d peaks (mm).
-PAPER_LOWER = (-180.0,) * 5 + (0.0,) * 4
-PAPER_UPPER = (180.0,) * 5 + (100.0,) * 4
-PUBLISHED_VECTOR = fj.presets.PUBLISHED_VECTOR
-DEFAULT_VECTOR = fj.presets.DEFAULT_VECTOR
-VECTOR_NAMES = fj.presets.VECTOR_NAMES
 
-# Paper order (a0, a1, a2, a3, a4) -> increasing peaks (a4, a3, a0, a1, a2).
-_HEADING_ORDER = np.array([4, 3, 0, 1, 2])
-_HEADING_BACK = np.argsort(_HEADING_ORDER)
+@jax.tree_util.register_dataclass
+@dataclass(frozen=True)
+class Identity:
+    """``params -> params``: the ``params_fn`` of a cost of controller parameters."""
+
+    def __call__(self, params):
+        return params
 
 
-def order_vector(vector):
-    """Repair the order of the paper's nine numbers (see the module docstring).
-
-    Args:
-        vector: ``(9,)`` in paper order.
-
-    Returns:
-        ``(9,)``: the same values, the e_theta ones sorted so that
-        ``a4 <= a3 <= a0 <= a1 <= a2`` and the e_d ones ``b1 <= b2 <= b3 <= b4``.
-    """
-    vector = jnp.asarray(vector)
-    heading = jnp.sort(vector[_HEADING_ORDER])[_HEADING_BACK]
-    distance = jnp.sort(vector[5:])
-    return jnp.concatenate([heading, distance])
-
-
-def project_vector(vector):
-    """Clip the nine numbers into ``[PAPER_LOWER, PAPER_UPPER]``, then order them."""
-    lo = jnp.asarray(PAPER_LOWER, jnp.asarray(vector).dtype)
-    hi = jnp.asarray(PAPER_UPPER, jnp.asarray(vector).dtype)
-    return order_vector(jnp.clip(vector, lo, hi))
+IDENTITY = Identity()
 
 
 @jax.tree_util.register_pytree_node_class
@@ -273,18 +248,6 @@ def tracking_objective(
     )
 
 
-@jax.tree_util.register_dataclass
-@dataclass(frozen=True, eq=False)
-class VectorDecoder:
-    """``vector (9,) -> FuzzyParams``: order repair, then the paper's mapping."""
-
-    base: ctl.FuzzyParams
-
-    def __call__(self, vector):
-        vector = jnp.asarray(vector, self.base.distance_scale.dtype)
-        return ctl.params_from_vector(order_vector(vector), self.base)
-
-
 def paper_objective(
     paths: Sequence[str] = PATH_NAMES,
     *,
@@ -308,11 +271,6 @@ def paper_objective(
     return tracking_objective(
         controller, VectorDecoder(base), paths, dtype=dtype, **kwargs
     )
-
-
-def paper_bounds(dtype=None):
-    """``(lower, upper)`` of the nine numbers as arrays."""
-    return jnp.asarray(PAPER_LOWER, dtype), jnp.asarray(PAPER_UPPER, dtype)
 
 
 def with_truncation(objective: TrackingObjective, truncate: int | None):

@@ -129,7 +129,7 @@ def _write_summary(
     (run.out / "summary.md").write_text("\n".join(lines), encoding="utf-8")
 
 
-def write_outputs(run, objective, x_tuned, tuned_cost, pso_cost, rows, ga_res):
+def write_outputs(run, space, x_tuned, tuned_cost, pso_cost, rows, ga_res):
     """Evaluate the default, published and tuned controllers; write every output."""
     a = run.args
     start = time.perf_counter()
@@ -156,7 +156,7 @@ def write_outputs(run, objective, x_tuned, tuned_cost, pso_cost, rows, ga_res):
         )
         noisy = np.asarray(objectives.batch_path_costs(noisy_obj, vectors))
         columns_noisy = dict(zip(("default", "published", "tuned"), noisy, strict=True))
-    tuned_params = objective.params(x_tuned)
+    tuned_params = space.decode(x_tuned)
     _, published_ctl = ctl.paper_fuzzy(dtype=a.dtype)
     record = {
         "vector": [float(v) for v in np.asarray(x_tuned, dtype=np.float64)],
@@ -187,7 +187,7 @@ def write_outputs(run, objective, x_tuned, tuned_cost, pso_cost, rows, ga_res):
     fj.io.save_c(system, tuned_params.fuzzy, out, name="tuned")
     ga_lines = []
     if ga_res is not None:
-        fitness, cands, seed, chromosome, _, _ = ga_res
+        fitness, cands, seed, chromosome = ga_res
         reduced, reduced_params = cands.reduced_system(
             chromosome, tuned_params.fuzzy, name="tuned_reduced"
         )
@@ -277,19 +277,21 @@ def write_outputs(run, objective, x_tuned, tuned_cost, pso_cost, rows, ga_res):
     return record
 
 
-def write_controller_outputs(run, objective, x_tuned, tuned_cost, pso_cost, rows):
+def write_controller_outputs(run, space, x_tuned, tuned_cost, pso_cost, rows, ga_res):
     """The outputs of a ``--controller sliding_mode`` or ``fuzzy_type2`` run: its
-    reference decisions and the tuned one evaluated with and without noise."""
+    reference decisions (``space``'s points) and the tuned one evaluated with and
+    without noise (``ga_res`` is ``None``: the GA is the paper FLC's)."""
+    del ga_res
     a = run.args
     s = spec(a.controller)
     start = time.perf_counter()
-    labels = (*s.references, "tuned")
+    labels = (*space.points, "tuned")
     vectors = jnp.stack(
-        [jnp.asarray(v, x_tuned.dtype) for v in s.references.values()] + [x_tuned]
+        [jnp.asarray(v, x_tuned.dtype) for v in space.points.values()] + [x_tuned]
     )
 
     def columns(noise_seeds, seed):
-        obj = s.build(
+        obj = s.objective(
             run.paths,
             duration=a.duration,
             noise_seeds=noise_seeds,
@@ -303,12 +305,12 @@ def write_controller_outputs(run, objective, x_tuned, tuned_cost, pso_cost, rows
     columns_noisy = {}
     if a.eval_noise_seeds:
         _, columns_noisy = columns(a.eval_noise_seeds, a.seed + EVAL_SEED_OFFSET)
-    tuned_params = objective.params(x_tuned)
+    tuned_params = space.decode(x_tuned)
     vector = [float(v) for v in np.asarray(x_tuned, dtype=np.float64)]
     record = {
         "controller": a.controller,
         "vector": vector,
-        "names": dict(zip(s.names, vector, strict=True)),
+        "names": dict(zip(space.names, vector, strict=True)),
         "units": s.units,
         "cost": float(tuned_cost),
         "pso_cost": float(pso_cost),
@@ -332,7 +334,7 @@ def write_controller_outputs(run, objective, x_tuned, tuned_cost, pso_cost, rows
         run,
         rows,
         plain_obj,
-        {label: objective.params(v) for label, v in zip(labels, vectors, strict=True)},
+        {label: space.decode(v) for label, v in zip(labels, vectors, strict=True)},
     )
     run.timings["report"] = time.perf_counter() - start
     _write_summary(
@@ -340,7 +342,7 @@ def write_controller_outputs(run, objective, x_tuned, tuned_cost, pso_cost, rows
         f"# Tuning summary: {s.title} (--controller {a.controller})",
         "Costs are eq. (3.1c), the RMS position error e_xy (m). Reference "
         "decisions (see tuning.paper.controllers): "
-        f"{', '.join(s.references)}; the swarm starts with them as its first "
+        f"{', '.join(space.points)}; the swarm starts with them as its first "
         "particles.",
         pso_cost,
         tuned_cost,

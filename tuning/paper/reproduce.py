@@ -96,11 +96,13 @@ def parse(argv=None) -> argparse.Namespace:
 
 
 def tune(args, out: Path) -> dict:
-    """The tuning runs of ``RUNS`` into ``out/<name>``; returns ``{name: best.json}``
-    (with ``--tuned``, that file alone as the paper's run)."""
+    """The tuning runs of ``RUNS`` into ``out/<name>``, each ``tuning.tune`` on
+    the paper's space and cost (``tuning.paper.run.execute``); returns ``{name:
+    best.json}`` (with ``--tuned``, that file alone as the paper's run)."""
     if args.tuned is not None:
         return {"tuning": args.record}
     from . import command
+    from .run import execute
 
     records = {}
     for name, options in RUNS.items():
@@ -111,7 +113,7 @@ def tune(args, out: Path) -> dict:
             out=str(out / name),
             no_progress=args.no_progress,
         )
-        records[name] = command.execute(settings)
+        records[name] = execute(settings)
     return records
 
 

@@ -1,19 +1,21 @@
 """The GA's objective of the paper's FLC: a rule base chosen by a chromosome
-(Section 3.2), the variables fixed, the cost eq. (3.1c) plus a penalty per rule.
+(Section 3.2), the variables fixed, the cost eq. (3.1c) plus a penalty per rule;
+``PaperRuleSearch``, the GA stage that ``tuning.tune`` runs with it (``--ga``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
-from functools import partial
+from dataclasses import asdict, dataclass
+from functools import lru_cache, partial
 
 import jax
+import numpy as np
 
 import fuzzyjax as fj
 from dynamics import controllers as ctl
 
-from .. import rulebase
+from .. import ga, rulebase
 from .objectives import PATH_NAMES, TrackingObjective, tracking_objective
 
 
@@ -60,6 +62,8 @@ class PenalisedRules:
         """Fitness of a population of chromosomes, ``(n,)``."""
         return jax.vmap(self)(population)
 
+    batch = batch_cost  # the name ``tuning.tune``'s population stages call
+
 
 def rule_objective(
     params: ctl.FuzzyParams,
@@ -94,3 +98,73 @@ def rule_objective(
         controller, RuleDecoder(cands, params), paths, dtype=dtype, **kwargs
     )
     return PenalisedRules(objective, cands, float(penalty)), cands
+
+
+GA_ELITISM = 2  # the GA's elite members; the population must be larger
+
+
+@lru_cache(maxsize=8)
+def _genetic(population, genes, seed, dtype):
+    # one strategy per setting, so that repeated runs reuse the compiled chunks
+    return ga.ga(
+        population,
+        genes,
+        elitism=GA_ELITISM,
+        seed=np.asarray(seed, bool),
+        dtype=dtype,
+    )
+
+
+@dataclass(frozen=True)
+class PaperRuleSearch:
+    """The GA stage of the paper's run (Section 3.2) for ``tuning.tune(ga=...)``:
+    its fitness is ``rule_objective`` at the tuned peaks, over the run's paths
+    and cost, and its first population is built around the paper's 25 rules.
+
+    Attributes:
+        population: chromosomes per generation (more than ``GA_ELITISM``).
+        generations: number of generations.
+        penalty: cost per active rule (m).
+        paths: the path names.
+        duration: the length of every path (s).
+        noise_seeds: noise seeds inside the cost (0: the plain cost).
+        seed: the seed of the noise keys.
+        dtype: the costs' dtype.
+    """
+
+    population: int
+    generations: int
+    penalty: float
+    paths: tuple[str, ...]
+    duration: float
+    noise_seeds: int
+    seed: int
+    dtype: str
+
+    def config(self) -> dict:
+        return {**asdict(self), "paths": list(self.paths)}
+
+    def problem(self, cost, params):
+        """``(fitness, seed chromosome)`` at the tuned ``params`` (``cost`` is the
+        run's; the fitness is built from the same settings)."""
+        del cost
+        fitness, cands = rule_objective(
+            params,
+            self.paths,
+            duration=self.duration,
+            noise_seeds=self.noise_seeds,
+            seed=self.seed,
+            penalty=self.penalty,
+            dtype=self.dtype,
+        )
+        return fitness, cands.chromosome_of(fj.presets.paper_system())
+
+    def strategy(self, fitness, seed, dtype):
+        del dtype  # the run's own
+        bits = tuple(bool(b) for b in np.asarray(seed))
+        return _genetic(self.population, fitness.candidates.num_genes, bits, self.dtype)
+
+    def result(self, fitness, chromosome, seed, params, cost):
+        """``(fitness, candidates, seed chromosome, best chromosome)``."""
+        del params, cost
+        return fitness, fitness.candidates, seed, np.asarray(chromosome)
