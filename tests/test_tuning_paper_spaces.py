@@ -76,6 +76,8 @@ def test_the_cost_of_a_decision_is_the_cost_of_its_parameters(name):
     a = float(jax.jit(lambda c, p: c(p))(cost, space.decode(v)))
     b = float(jax.jit(lambda o, x: o(x))(objective, v))
     assert np.isfinite(a) and a == b
+    if name == "fuzzy_type2":
+        return  # a minute to compile; type-2 gradients: tests/test_type2.py
     grad = jax.grad(lambda x: cost(space.decode(x)))(jnp.asarray(v))
     assert np.all(np.isfinite(np.asarray(grad))) and np.any(np.asarray(grad) != 0)
 
