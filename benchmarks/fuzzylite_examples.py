@@ -59,9 +59,10 @@ def measure(root: Path, name: str) -> dict:
         ):
             if key == "tolerant" and system.activation.method != "general":
                 s = system
+            run = fj.evaluate_sequence if s.is_stateful else fj.evaluate
             with jax.enable_x64(True):
                 params = s.init_params(np.float64)
-                ours = np.asarray(fj.evaluate(s, params, x))
+                ours = np.asarray(run(s, params, x))  # (stateful: rows in order)
             out[key] = float(
                 (np.where(fired, np.abs(ours - expected), 0.0) / span).max()
             )

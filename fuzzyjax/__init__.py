@@ -35,6 +35,7 @@ from .partition import unordered_from_peaks as unordered_from_peaks
 from .rules import Rule as Rule
 from .rules import parse_rule as parse_rule
 from .rules import rules_from_table as rules_from_table
+from .sequence import evaluate_sequence as evaluate_sequence
 from .system import FuzzySystem as FuzzySystem
 from .system import Params as Params
 from .type2 import Type2Params as Type2Params

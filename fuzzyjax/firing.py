@@ -28,7 +28,8 @@ import numpy as np
 from . import hedges
 from . import operators as op
 from .activation import GENERAL, activate
-from .membership import membership
+from .expression_ops import evaluate as evaluate_expression
+from .membership import FUNCTION, membership
 from .norms import SNORMS, TNORMS
 from .system import FuzzySystem
 
@@ -46,11 +47,19 @@ def sample_terms(variable, block: dict, values):
     """
     if not variable.terms:  # an input only Sugeno linear consequents read
         return jnp.zeros((values.shape[0], 0), values.dtype), ()
-    groups: dict[tuple[str, int], list[int]] = {}
+    groups: dict[tuple, list[int]] = {}
     for k, t in enumerate(variable.terms):
-        groups.setdefault((t.shape, len(t.parameters)), []).append(k)
+        key = (t.shape, k) if t.shape == FUNCTION else (t.shape, len(t.parameters))
+        groups.setdefault(key, []).append(k)
     parts, order = [], []
     for (shape, _), members in groups.items():
+        if shape == FUNCTION:  # fuzzylite's Function of x, clipped to a degree
+            t = variable.terms[members[0]]
+            x = values[:, None]
+            f = evaluate_expression(t.expression.tree, block[t.name], {"x": x}, x)
+            parts.append(jnp.clip(f, 0.0, 1.0))
+            order += members
+            continue
         stacked = jnp.stack([block[variable.terms[k].name] for k in members], axis=-1)
         parts.append(membership(shape, values[:, None], stacked))
         order += members
@@ -106,7 +115,7 @@ def clause_keys(system: FuzzySystem) -> tuple[dict, tuple]:
     conclusions = tuple({} for _ in system.outputs)
     for r, rule in enumerate(system.rules):
         for k, (var, _, _) in enumerate(rule.antecedent):
-            if rule.clause_hedges(k):
+            if rule.clause_hedges(k) and var in inputs:  # (else a chained premise)
                 i = inputs[var]
                 clauses[r, i] = (int(tables.antecedent[r, i]), rule.clause_hedges(k))
         for k, (var, _) in enumerate(rule.consequent):
@@ -168,9 +177,12 @@ def _combine(system, a, b, maximum=jnp.maximum):
 
 def _strength_columns(system: FuzzySystem, inputs: dict, weights, x):
     tables = system.tables
-    clauses = clause_keys(system)[0]
+    clauses, conclusions = clause_keys(system)
     degrees = _degrees(system, inputs, x)
     missing = [jnp.isnan(x[:, i]) for i in range(len(system.inputs))]
+    chained = system.chained_clauses
+    read = {(o, k) for rule in chained for o, k, _, _ in rule}
+    so_far = {}  # (output, term) -> its activation by the rules so far (chained)
     columns = []
     for r in range(system.n_rules):
         strength = None
@@ -181,14 +193,51 @@ def _strength_columns(system: FuzzySystem, inputs: dict, weights, x):
             m = d[:, order.index(clauses.get((r, i), k))]
             if tables.negated[r, i]:
                 m = jnp.where(missing[i], 0.0, 1.0 - m)
-            if strength is None:
-                strength = m
-            elif tables.is_or[r]:
-                strength = _or(system, strength, m, op.select_max)
-            else:
-                strength = _and(system, strength, m, op.select_min)
+            strength = _connect(system, tables.is_or[r], strength, m)
+        for o, k, negated, h in chained[r]:
+            m = so_far.get((o, k), jnp.zeros(x.shape[:1], x.dtype))
+            m = hedges.apply(h, m) if h else m
+            strength = _connect(
+                system, tables.is_or[r], strength, 1.0 - m if negated else m
+            )
         columns.append(strength * weights[r])
+        if read and system.activation.method == "threshold":  # (per rule, in order)
+            columns[-1] = activate(system.activation, columns[-1][:, None])[:, 0]
+        for o, k in enumerate(tables.consequent[r]):
+            if (o, int(k)) in read:
+                a = _conclude(conclusions[o], columns[-1], r)
+                before = so_far.get((o, int(k)))
+                so_far[o, int(k)] = (
+                    a if before is None else _accumulate(system, before, a)
+                )
     return columns
+
+
+def _connect(system, is_or, strength, m):
+    """A rule's strength so far joined with the degree of its next clause."""
+    if strength is None:
+        return m
+    if is_or:
+        return _or(system, strength, m, op.select_max)
+    return _and(system, strength, m, op.select_min)
+
+
+def _accumulate(system, a, b):
+    """fuzzylite's activation degree of a term concluded twice: the output's
+    aggregation, a sum for Sugeno outputs."""
+    return a + b if system.kind == "sugeno" else _combine(system, a, b, op.select_max)
+
+
+def strength_columns(system: FuzzySystem, inputs: dict, weights, x):
+    """Each rule's weighted strength, one ``(B,)`` column per rule, rule by rule
+    (chained premises included); weights clipped to [0, 1]."""
+    return _strength_columns(system, inputs, clipped_weights(weights), x)
+
+
+def column_activations(system: FuzzySystem, inputs: dict, weights, x):
+    """``activations`` in the column formulation alone, differentiated as it is: the
+    firing of systems whose rules read outputs (``FuzzySystem.chained_clauses``)."""
+    return _activations_by_columns(system, inputs, weights, x)
 
 
 def _activations_by_columns(system: FuzzySystem, inputs: dict, weights, x):

@@ -6,6 +6,8 @@ high``), as fuzzylite defines them.
 - ``extremely``: ``2 d^2`` up to 0.5, ``1 - 2 (1 - d)^2`` above
 - ``seldom``: ``sqrt(d / 2)`` up to 0.5, ``1 - sqrt((1 - d) / 2)`` above
 - ``not``: ``1 - d``
+- ``any``: 1, whatever the degree (fuzzylite's ``x is any``: the clause always
+  holds; a NaN input still matches nothing)
 
 A rule stores a clause's hedges outermost first, as they are written: ``x is not
 very high`` is ``not(very(high(x)))``. The square roots have infinite slope at 0;
@@ -46,12 +48,17 @@ def negation(d):
     return 1.0 - d
 
 
+def any_(d):
+    return jnp.ones_like(d)
+
+
 HEDGES: dict[str, Callable] = {
     "very": very,
     "somewhat": somewhat,
     "extremely": extremely,
     "seldom": seldom,
     "not": negation,
+    "any": any_,
 }
 
 

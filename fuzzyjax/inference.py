@@ -40,6 +40,8 @@ import numpy as np
 from . import closed_form, firing, gathered, log_firing
 from . import defuzzify as dz
 from . import operators as op
+from .expression_ops import evaluate as evaluate_expression
+from .membership import FUNCTION
 from .norms import SNORMS, TNORMS
 from .system import FuzzySystem, Params
 
@@ -159,7 +161,11 @@ def aggregate_sets(system: FuzzySystem, activation, sets):
     return agg
 
 
-def _sugeno_output(system: FuzzySystem, params: Params, x, activation, o: int):
+def _sugeno_output(
+    system: FuzzySystem, params: Params, x, activation, o: int, earlier=()
+):
+    """Output ``o`` of a Sugeno system; ``earlier``: the outputs before it, which
+    its function terms may read."""
     var = system.outputs[o]
     plan = firing.items(system, o)
     big = jnp.finfo(x.dtype).max
@@ -167,6 +173,13 @@ def _sugeno_output(system: FuzzySystem, params: Params, x, activation, o: int):
     values = []
     for t in var.terms:
         p = params.outputs[var.name][t.name]
+        if t.shape == FUNCTION:
+            names = dict(zip(system.input_names, x_safe.T, strict=True))
+            names.update(zip(system.output_names, earlier, strict=False))
+            e = t.expression
+            used = {n: names[n] for n in e.names}
+            values.append(evaluate_expression(e.tree, p, used, x_safe[:, 0]))
+            continue
         values.append(
             jnp.broadcast_to(p[0], x.shape[:1])
             if t.shape == "constant"
@@ -200,34 +213,48 @@ def output_grid(system: FuzzySystem, o: int, dtype):
 
 
 def linear_activations(system: FuzzySystem):
-    """``firing.activations``, or its matrix form for large rule bases."""
+    """``firing.activations``, or its matrix form for large rule bases, or the
+    rule-by-rule columns where rules read outputs."""
+    if system.is_chained:
+        return firing.column_activations
     return (
         gathered.activations if system.n_rules >= gathered.LARGE else firing.activations
     )
 
 
-def _evaluate_rows(system: FuzzySystem, params: Params, x, closed: bool = True):
+def _evaluate_rows(
+    system: FuzzySystem, params: Params, x, closed: bool = True, previous=None
+):
+    """Outputs ``(B, n_outputs)`` of rows ``x``. With ``previous``, ``(values,
+    valid)`` of shape ``(B, n_outputs)`` each, an output with ``lock_previous``
+    keeps its valid previous value where none of its rules fired, and the result
+    is ``(outputs, fired)`` (``fired``: whether a rule fired, per output)."""
     fire = (
         log_firing.relative_activations
         if log_firing.applies(system)
         else linear_activations(system)
     )
     acts = fire(system, params.inputs, params.rule_weights, x)
-    outputs = []
+    outputs, fired = [], []
     for o in range(len(system.outputs)):
         if system.kind == "sugeno":
-            outputs.append(_sugeno_output(system, params, x, acts[o], o))
-            continue
-        if closed and closed_form.reach(system, o):  # the grid's number, fewer flops
+            value = _sugeno_output(system, params, x, acts[o], o, outputs)
+        elif closed and closed_form.reach(system, o):  # the grid's, fewer flops
             default = system.default_values()[o]
             grid_path = partial(_grid_output, system, o=o, dtype=x.dtype)
-            outputs.append(
-                closed_form.centroid(
-                    system, params, acts[o], o, default, grid_path=grid_path
-                )
+            value = closed_form.centroid(
+                system, params, acts[o], o, default, grid_path=grid_path
             )
         else:
-            outputs.append(_grid_output(system, params, acts[o], o=o, dtype=x.dtype))
+            value = _grid_output(system, params, acts[o], o=o, dtype=x.dtype)
+        if previous is not None:
+            fired.append(~dz.is_empty(jnp.sum(acts[o], axis=-1)))
+            if system.lock_previous[o]:  # (the outputs after it read the kept one)
+                keep = ~fired[-1] & previous[1][:, o]
+                value = jnp.where(keep, previous[0][:, o], value)
+        outputs.append(value)
+    if previous is not None:
+        return jnp.stack(outputs, axis=-1), jnp.stack(fired, axis=-1)
     return jnp.stack(outputs, axis=-1)
 
 
@@ -263,6 +290,14 @@ def evaluate(system: FuzzySystem, params: Params, x):
     (``fuzzyjax.io.save_c``) computes the same. Infinite inputs take each membership
     function's limit.
     """
+    if system.is_stateful:
+        locked = zip(system.output_names, system.lock_previous, strict=True)
+        raise ValueError(
+            f"system {system.name!r} is stateful (outputs "
+            f"{[name for name, lock in locked if lock]} keep their previous value "
+            "where no rule fires: lock_previous); evaluate it over a sequence of "
+            "rows with fuzzyjax.evaluate_sequence"
+        )
     system.check_params(params)
     x = _check_input(system, x)
     check_universes(system, x.dtype)
@@ -295,7 +330,13 @@ def firing_strengths(system: FuzzySystem, params: Params, x):
     system.check_params(params)
     x = _check_input(system, x)
     rows = x.reshape(-1, x.shape[-1])
-    s = firing.rule_strengths(system, params.inputs, params.rule_weights, rows)
+    if system.is_chained:
+        s = jnp.stack(
+            firing.strength_columns(system, params.inputs, params.rule_weights, rows),
+            axis=-1,
+        )
+    else:
+        s = firing.rule_strengths(system, params.inputs, params.rule_weights, rows)
     return s.reshape(*x.shape[:-1], system.n_rules)
 
 

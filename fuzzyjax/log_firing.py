@@ -27,7 +27,7 @@ from .system import FuzzySystem
 
 def applies(system: FuzzySystem) -> bool:
     """Whether ``evaluate`` takes the activations relative to each output's largest."""
-    if system.and_method != "product":
+    if system.and_method != "product" or system.is_chained:
         return False
     if system.activation.method != "general" or any(
         r.hedges or r.consequent_hedges for r in system.rules

@@ -332,6 +332,9 @@ SHAPES: dict[str, Shape] = {
 
 # Sugeno consequents: functions of the crisp inputs, not membership functions.
 SUGENO_SHAPES = ("constant", "linear")
+# fuzzylite's Function term (``Term.formula``): a membership function of ``x`` or a
+# Sugeno consequent; evaluated from its formula (``fuzzyjax.expression_ops``).
+FUNCTION = "function"
 
 
 def membership(shape: str, x, params):
@@ -345,6 +348,11 @@ def membership(shape: str, x, params):
     Returns:
         Degrees with the shape of ``x``.
     """
+    if shape == FUNCTION:
+        raise ValueError(
+            "a function term is evaluated from its formula (fuzzyjax.firing."
+            "sample_terms), not by membership()"
+        )
     spec = SHAPES[shape]
     params = jnp.asarray(params)
     if spec.variadic:

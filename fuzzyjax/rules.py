@@ -76,13 +76,12 @@ class Rule:
                 )
             given = tuple(hedge_names.check(h, f"rule {self}") for h in given)
             object.__setattr__(self, field, given if any(given) else ())
-        for label, names in (
-            ("input", [v for v, _, _ in self.antecedent]),
-            ("output", [v for v, _ in self.consequent]),
-        ):
-            repeated = sorted({n for n in names if names.count(n) > 1})
-            if repeated:
-                raise ValueError(f"rule {self}: {label} {repeated[0]!r} appears twice")
+        # (a premise may name an output twice, as a chained engine's premise: the
+        # system refuses an input named twice, FuzzySystem.tables)
+        names = [v for v, _ in self.consequent]
+        repeated = sorted({n for n in names if names.count(n) > 1})
+        if repeated:
+            raise ValueError(f"rule {self}: output {repeated[0]!r} appears twice")
 
     def clause_hedges(self, k: int) -> tuple[str, ...]:
         """The hedges of antecedent clause ``k`` (after its negation, if any)."""

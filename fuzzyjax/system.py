@@ -23,7 +23,8 @@ import numpy as np
 from . import operators
 from .activation import GENERAL, Activation
 from .defuzzify import MAMDANI_DEFUZZIFIERS, SUGENO_DEFUZZIFIERS
-from .membership import SHAPES, SUGENO_SHAPES
+from .membership import FUNCTION, SHAPES, SUGENO_SHAPES
+from .rule_tables import RuleTables, chained_clauses, compile_tables
 from .rules import Rule, parse_rule
 from .variable import Variable
 
@@ -40,15 +41,6 @@ class Params(NamedTuple):
     inputs: dict
     outputs: dict
     rule_weights: jax.Array
-
-
-class RuleTables(NamedTuple):
-    """Rules compiled to index tables (numpy, static)."""
-
-    antecedent: np.ndarray  # (R, n_inputs) term index, -1 = don't care
-    negated: np.ndarray  # (R, n_inputs) bool
-    is_or: np.ndarray  # (R,) bool
-    consequent: np.ndarray  # (R, n_outputs) term index, -1 = none
 
 
 @dataclass(frozen=True)
@@ -80,6 +72,9 @@ class FuzzySystem:
         activation: which rules fire and with what degree
             (``fuzzyjax.activation.Activation``, or its method's name); default
             ``"general"``, every rule with its strength.
+        lock_previous: per output, whether it keeps its previous value where no
+            rule fires (fuzzylite's ``lock-previous``): such a system is stateful,
+            evaluated over a sequence of rows by ``fuzzyjax.evaluate_sequence``.
     """
 
     inputs: tuple[Variable, ...]
@@ -96,6 +91,7 @@ class FuzzySystem:
     defaults: tuple[float | None, ...] | None = None
     name: str = "fuzzy"
     activation: Activation = GENERAL
+    lock_previous: tuple[bool, ...] | None = None
 
     def __post_init__(self):
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
@@ -145,11 +141,12 @@ class FuzzySystem:
             raise ValueError(f"grid {self.grid!r} is not 'endpoints' or 'midpoints'")
         for v in self.inputs:
             for t in v.terms:
-                if t.shape not in SHAPES:
+                if t.shape not in SHAPES and t.shape != FUNCTION:
                     raise ValueError(
                         f"input {v.name!r}, term {t.name!r}: {t.shape} is not a "
                         "membership function"
                     )
+                self._check_function("input", v, t, {"x"})
         self._check_outputs()
         if self.defaults is not None:
             defaults = tuple(None if d is None else float(d) for d in self.defaults)
@@ -160,7 +157,21 @@ class FuzzySystem:
             if any(d is not None and not math.isfinite(d) for d in defaults):
                 raise ValueError("defaults must be finite (or None for the midpoint)")
             set_("defaults", defaults)
+        if self.lock_previous is not None:
+            locks = tuple(bool(b) for b in self.lock_previous)
+            if len(locks) != len(self.outputs):
+                raise ValueError(
+                    f"lock_previous: {len(locks)} values for {len(self.outputs)} "
+                    "outputs"
+                )
+            set_("lock_previous", locks if any(locks) else None)
         self.tables  # noqa: B018  (compiles the rules, raising on unknown names)
+        if self.is_chained and self.activation.method not in ("general", "threshold"):
+            raise ValueError(
+                f"activation {self.activation.method!r} with rules reading outputs "
+                "(chained premises): only 'general' and 'threshold' activate the "
+                "rules one by one, in order"
+            )
 
     def _per_output(self, label, check):
         """A setting given once or per output, checked; a tuple whose values are all
@@ -199,9 +210,28 @@ class FuzzySystem:
             )
         return int(value)
 
+    @staticmethod
+    def _check_function(label, v, t, readable):
+        """A function term reads only the names in ``readable``."""
+        if t.shape != FUNCTION:
+            return
+        unknown = [n for n in t.expression.names if n not in readable]
+        if unknown:
+            raise ValueError(
+                f"{label} {v.name!r}, term {t.name!r}: the function {t.formula!r} "
+                f"reads {unknown[0]!r}, which is not one of "
+                f"{', '.join(map(repr, sorted(readable))) or 'no names'}"
+                + (
+                    " (a consequent reads the inputs and the outputs before its own)"
+                    if label == "output" and "x" not in readable
+                    else ""
+                )
+            )
+
     def _check_outputs(self):
         n = len(self.inputs)
-        for v in self.outputs:
+        inputs = set(self.input_names)
+        for o, v in enumerate(self.outputs):
             if not v.terms:
                 raise ValueError(f"output {v.name!r} has no terms")
             if self.kind == "mamdani" and v.universe[0] == v.universe[1]:
@@ -209,17 +239,29 @@ class FuzzySystem:
                     f"Mamdani output {v.name!r}: universe {v.universe} has no width "
                     "to defuzzify over"
                 )
+            earlier = set(self.output_names[:o])
             for t in v.terms:
-                if self.kind == "mamdani" and t.shape not in SHAPES:
+                if self.kind == "mamdani" and t.shape not in (*SHAPES, FUNCTION):
                     raise ValueError(
                         f"output {v.name!r}, term {t.name!r}: a Mamdani output needs "
                         f"membership functions, not {t.shape!r}"
                     )
-                if self.kind == "sugeno" and t.shape not in SUGENO_SHAPES:
+                if self.kind == "sugeno" and t.shape not in (*SUGENO_SHAPES, FUNCTION):
                     raise ValueError(
                         f"output {v.name!r}, term {t.name!r}: a Sugeno output needs "
-                        f"constant or linear terms, not {t.shape!r}"
+                        f"constant, linear or function terms, not {t.shape!r}"
                     )
+                if t.shape == FUNCTION and self.kind == "sugeno":
+                    both = inputs & earlier & set(t.expression.names)
+                    if both:
+                        raise ValueError(
+                            f"output {v.name!r}, term {t.name!r}: the function "
+                            f"reads {sorted(both)[0]!r}, the name of an input and "
+                            "of an output"
+                        )
+                    self._check_function("output", v, t, inputs | earlier)
+                else:
+                    self._check_function("output", v, t, {"x"})
                 if t.shape == "linear" and len(t.parameters) != n + 1:
                     raise ValueError(
                         f"output {v.name!r}, term {t.name!r}: a linear term takes "
@@ -267,41 +309,24 @@ class FuzzySystem:
 
     @cached_property
     def tables(self) -> RuleTables:
-        inputs = {v.name: i for i, v in enumerate(self.inputs)}
-        outputs = {v.name: i for i, v in enumerate(self.outputs)}
-        R = len(self.rules)
-        antecedent = np.full((R, len(self.inputs)), -1, dtype=np.int32)
-        negated = np.zeros((R, len(self.inputs)), dtype=bool)
-        consequent = np.full((R, len(self.outputs)), -1, dtype=np.int32)
-        for r, rule in enumerate(self.rules):
-            for var, term, neg in rule.antecedent:
-                if var not in inputs:
-                    raise ValueError(
-                        f"rule {r + 1} ({rule}): no input variable {var!r} "
-                        f"(inputs: {', '.join(map(repr, inputs))})"
-                    )
-                i = inputs[var]
-                antecedent[r, i] = self._term_index(r, rule, self.inputs[i], term)
-                negated[r, i] = neg
-            for var, term in rule.consequent:
-                if var not in outputs:
-                    raise ValueError(
-                        f"rule {r + 1} ({rule}): no output variable {var!r} "
-                        f"(outputs: {', '.join(outputs)})"
-                    )
-                o = outputs[var]
-                consequent[r, o] = self._term_index(r, rule, self.outputs[o], term)
-        is_or = np.array([rule.connective == "or" for rule in self.rules], dtype=bool)
-        for a in (antecedent, negated, is_or, consequent):
-            a.setflags(write=False)
-        return RuleTables(antecedent, negated, is_or, consequent)
+        """The rules as static index tables (``fuzzyjax.rule_tables``)."""
+        return compile_tables(self)
 
-    @staticmethod
-    def _term_index(r, rule, variable, term):
-        try:
-            return variable.term_index(term)
-        except ValueError as e:
-            raise ValueError(f"rule {r + 1} ({rule}): {e}") from None
+    @cached_property
+    def chained_clauses(self) -> tuple[tuple[tuple[int, int, bool, tuple], ...], ...]:
+        """Per rule, its premises on outputs: ``(output, term, negated, hedges)``
+        (``fuzzyjax.rule_tables.chained_clauses``)."""
+        return chained_clauses(self)
+
+    @property
+    def is_stateful(self) -> bool:
+        """Whether an output keeps its previous value (``lock_previous``)."""
+        return self.lock_previous is not None
+
+    @property
+    def is_chained(self) -> bool:
+        """Whether a rule premise names an output (``chained_clauses``)."""
+        return any(self.chained_clauses)
 
     # ----------------------------------------------------------------- parameters
     def init_params(self, dtype=None) -> Params:

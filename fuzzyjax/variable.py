@@ -18,7 +18,8 @@ import math
 from dataclasses import dataclass
 from functools import cached_property
 
-from .membership import SHAPES, SUGENO_SHAPES
+from . import expression
+from .membership import FUNCTION, SHAPES, SUGENO_SHAPES
 
 
 def _numbers(term) -> tuple[float, ...]:
@@ -42,12 +43,20 @@ class Term:
 
     ``label`` is the name files and plots show (default: ``name``); see the module
     docstring.
+
+    A ``"function"`` term is fuzzylite's Function: ``formula`` is its expression
+    (``fuzzyjax.expression``), whose numbers are the parameters (leave
+    ``parameters`` empty to take them from the formula; given ones replace them, and
+    the formula is kept written with them). As a membership function it reads ``x``
+    (its degree clipped to [0, 1]); as a Sugeno consequent, the inputs and the
+    outputs before its own.
     """
 
     name: str
     shape: str
     parameters: tuple[float, ...]
     label: str | None = None
+    formula: str | None = None
 
     def __post_init__(self):
         if not isinstance(self.name, str):
@@ -59,7 +68,13 @@ class Term:
                 f"term {self.name!r}: label {self.label!r} is not a string"
             )
         object.__setattr__(self, "parameters", _numbers(self))
-        if self.shape in SHAPES:
+        if self.shape == FUNCTION:
+            self._check_formula()
+        elif self.formula is not None:
+            raise ValueError(
+                f"term {self.name!r}: a formula is for function terms, not {self.shape}"
+            )
+        elif self.shape in SHAPES:
             spec = SHAPES[self.shape]
             expected = len(spec.parameters)
             if spec.variadic:
@@ -94,10 +109,35 @@ class Term:
             if not all(math.isfinite(p) for p in self.parameters):
                 raise ValueError(f"term {self.name!r}: parameters must be finite")
         else:
-            known = ", ".join((*SHAPES, *SUGENO_SHAPES))
+            known = ", ".join((*SHAPES, *SUGENO_SHAPES, FUNCTION))
             raise ValueError(
                 f"term {self.name!r}: unknown shape {self.shape!r} (known: {known})"
             )
+
+    def _check_formula(self) -> None:
+        """Parse the formula; its numbers become the parameters (or are replaced by
+        given ones), and the formula is written back with them."""
+        try:
+            e = expression.parse(self.formula)
+        except ValueError as err:
+            raise ValueError(
+                f"term {self.name!r}: formula {self.formula!r}: {err}"
+            ) from None
+        numbers = self.parameters or e.numbers
+        if len(numbers) != len(e.numbers):
+            raise ValueError(
+                f"term {self.name!r}: formula {self.formula!r} has {len(e.numbers)} "
+                f"numbers, got {len(numbers)} parameters"
+            )
+        if not all(math.isfinite(p) for p in numbers):
+            raise ValueError(f"term {self.name!r}: parameters must be finite")
+        object.__setattr__(self, "parameters", tuple(numbers))
+        object.__setattr__(self, "formula", expression.text(e.tree, numbers))
+
+    @property
+    def expression(self) -> expression.Expression:
+        """The parsed formula of a function term."""
+        return expression.parse(self.formula)
 
     def _check_points(self, width: int) -> None:
         """A variadic shape (``discrete``): points of ``width`` numbers each, at

@@ -37,26 +37,25 @@ EXAMPLES = (
 )
 
 # Example -> (what the .fll loader says, what the .fis loader says): features we lack.
-REFUSED = {
-    "mamdani/Laundry": (
-        "used in a premise (a chained engine)",
-        "at least one input index",  # the chained rules' premises are outputs
-    ),
-    "mamdani/SimpleDimmerChained": (
-        "used in a premise (a chained engine)",
-        "at least one input index",
-    ),
-    "mamdani/SimpleDimmerInverse": (
-        "used in a premise (a chained engine)",
-        "at least one input index",
-    ),
-    "takagi-sugeno/approximation": ("lock-previous", "'function' is not supported"),
+REFUSED: dict[str, tuple[str, str]] = {}
+WHY: dict[str, str] = {}
+# Example -> what the .fis loader says: features MATLAB's format lacks (outputs in
+# premises, chained engines; Function terms).
+FLL_ONLY = {
+    "mamdani/Laundry": "at least one input index",
+    "mamdani/SimpleDimmerChained": "at least one input index",
+    "mamdani/SimpleDimmerInverse": "at least one input index",
+    "takagi-sugeno/approximation": "'function' is not supported",
 }
-WHY = {
-    "mamdani/Laundry": "chained outputs (an output in a premise)",
-    "mamdani/SimpleDimmerChained": "chained outputs",
-    "mamdani/SimpleDimmerInverse": "chained outputs",
-    "takagi-sugeno/approximation": "Function terms, lock-previous, 'any' hedge",
+# Example -> (output, fraction of rows within 1e-6, why the others differ).
+DIFFERENT = {
+    "mamdani/Laundry": (
+        "Detergent",
+        0.95,
+        "fuzzylite's MeanOfMaximum is the middle of the first maximal plateau, "
+        "fuzzyjax's mom the mean of all maximal points: they differ where two "
+        "plateaus tie",
+    ),
 }
 FUZZYLITE_ACTIVATION_TOLERANCE = 1e-6
 FUZZYLITE_GENERAL = Activation(
@@ -86,7 +85,7 @@ def _oracle_data():
 
 def test_the_examples_are_there():
     assert len(EXAMPLES) > 30
-    assert set(REFUSED) <= set(EXAMPLES)
+    assert set(REFUSED) | set(FLL_ONLY) | set(DIFFERENT) <= set(EXAMPLES)
 
 
 @pytest.mark.parametrize("name", EXAMPLES or ["none"])
@@ -101,14 +100,19 @@ def test_example(name, record_property):
             assert expected in info.value.reason, (path.name, info.value.reason)
         pytest.skip(f"refused, as expected: {WHY[name]}")
     system, params = load_fll(fll)
-    # The .fis twin loads to the same system (its grid is not in the file; Sugeno
-    # systems carry MATLAB's unused ImpMethod/AggMethod where .fll says none).
-    twin, _ = load_fis(fis, resolution=system.resolution, grid=system.grid)
-    if system.kind == "sugeno":
-        twin = replace(
-            twin, implication=system.implication, aggregation=system.aggregation
-        )
-    assert twin == system  # (juggler's nine 'out1mf': both rules name the first)
+    if name in FLL_ONLY:
+        with pytest.raises(FormatError, match=FLL_ONLY[name]):
+            load_fis(fis)
+    else:
+        # The .fis twin loads to the same system (its grid is not in the file;
+        # Sugeno systems carry MATLAB's unused ImpMethod/AggMethod where .fll says
+        # none).
+        twin, _ = load_fis(fis, resolution=system.resolution, grid=system.grid)
+        if system.kind == "sugeno":
+            twin = replace(
+                twin, implication=system.implication, aggregation=system.aggregation
+            )
+        assert twin == system  # (juggler's nine 'out1mf': both rules name the first)
 
     header, table = read_fld(fld)
     assert header == [*system.input_names, *system.output_names]
@@ -116,7 +120,9 @@ def test_example(name, record_property):
     x, expected = table[:, :n], table[:, n:]
     with jax.enable_x64(True):
         params = system.init_params(jnp.float64)  # the file's numbers, unrounded
-        ours = np.asarray(fj.evaluate(system, params, x))
+        # (lock-previous: the table's rows in order, each after the one above)
+        run = fj.evaluate_sequence if system.is_stateful else fj.evaluate
+        ours = np.asarray(run(system, params, x))
     nan = np.isnan(expected)
     if system.defaults is not None:  # the engine names a default: compare with it
         assert not nan.any()
@@ -129,11 +135,16 @@ def test_example(name, record_property):
     record_property("max_abs_error", float(np.nanmax(np.abs(ours - expected))))
     record_property("nan_rows", int(nan.any(axis=1).sum()))
     tolerance = LOOSER.get(name, 1e-6)
+    if name in DIFFERENT:
+        output, share, why = DIFFERENT[name]
+        o = system.output_names.index(output)
+        assert (error[:, o] <= tolerance).mean() >= share, why
+        error[:, o] = 0.0  # (the other outputs agree everywhere)
     assert error.max() <= tolerance, f"max error {error.max():.3g} of the range"
     if name in LOOSER:  # with fuzzylite's activation tolerance, within 1e-6 too
         assert system.activation.method == "general"
         with jax.enable_x64(True):
-            ours = fj.evaluate(replace(system, activation=FUZZYLITE_GENERAL), params, x)
+            ours = run(replace(system, activation=FUZZYLITE_GENERAL), params, x)
         error = np.where(nan, 0.0, np.abs(np.asarray(ours) - expected)) / span
         assert error.max() <= 1e-6, f"max error {error.max():.3g} of the range"
 

@@ -334,10 +334,14 @@ def test_truncated_file_names_the_end_and_what_was_expected():
         ("Gaussian 10.000 1.500", "Gaussian 10.000", "Gaussian takes 2 parameters"),
         ("Gaussian 10.000 1.500", "Gaussian 10 1.5 0.5", "height 0.5"),
         ("tip is average with", "tip is medium with", "no term 'medium'"),
-        ("service is good then", "servce is good then", "no input variable 'servce'"),
-        ("service is good then", "service is any good then", "hedge 'any'"),
+        (
+            "service is good then",
+            "servce is good then",
+            "no input or output variable 'servce'",
+        ),
+        ("then tip is cheap", "then tip is any cheap", "hedge 'any'"),
         ("service is good then", "service is slightly good then", "'slightly'"),
-        ("service is good then", "service is any then", "hedge 'any'"),
+        ("service is good then", "service is very then", "hedge 'very'"),
         ("then tip is cheap", "then tip is not cheap", "in a consequent"),
         (
             "service is poor or food is rancid",
@@ -350,7 +354,6 @@ def test_truncated_file_names_the_end_and_what_was_expected():
         ("Centroid 200", "Tsukamoto", "defuzzifier 'Tsukamoto' is not supported"),
         ("conjunction: Minimum", "conjunction: EinsteinSum", "'EinsteinSum'"),
         ("accumulation: Maximum", "accumulation: Minimum", "'Minimum'"),
-        ("lock-previous: false", "lock-previous: true", "lock-previous"),
         ("  range: 0 10", "  range: 0 10\n  lock-range: true", "lock-range"),
         ("  range: 0 10", "  range: 10 0", "finite lo <= hi"),
         ("  range: 0 10", "  range: 0 10\n  enabled: false", "disabled input 'food'"),
@@ -370,11 +373,14 @@ def test_bad_input_names_the_line(old, new, expected):
     assert e.line == line_of(text, last_new_line)
 
 
-def test_chained_engines_are_refused():
+def test_an_output_in_a_premise_reads_its_activation_so_far():
     chained = HAND_WRITTEN + (
         "  rule: if tip is cheap then tip is average\n"  # an output as a premise
     )
-    assert "chained engine" in error_of(chained).reason
+    system, _ = fllio.loads(chained)
+    cheap = system.outputs[0].term_names.index("cheap")
+    assert system.chained_clauses[-1] == ((0, cheap, False, ()),)
+    assert not any(system.chained_clauses[:-1])
 
 
 def test_nothing_half_loaded_and_file_errors_name_the_path(tmp_path):

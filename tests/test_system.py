@@ -110,12 +110,20 @@ def test_parse_rule_reads_the_paper_syntax():
         ("if a is x then c is not z", "cannot read consequent"),
         ("if a is x then c is z with heavy", "not a number"),
         ("if a is x then c is z with 1.5", r"not in \[0, 1\]"),
-        ("if a is x and a is y then c is z", "'a' appears twice"),
+        ("if a is x then c is z and c is w", "output 'c' appears twice"),
     ],
 )
 def test_parse_rule_errors(text, message):
     with pytest.raises(ValueError, match=message):
         fj.parse_rule(text)
+
+
+def test_an_input_named_twice_in_a_premise_is_refused_by_the_system():
+    a = fj.Variable("a", (0, 1), (fj.Term("x", "triangle", (0, 0.5, 1)),))
+    c = fj.Variable("c", (0, 1), (fj.Term("z", "triangle", (0, 0.5, 1)),))
+    rule = fj.parse_rule("if a is x and a is x then c is z")  # (an output may be)
+    with pytest.raises(ValueError, match="input 'a' appears twice"):
+        fj.FuzzySystem((a,), (c,), [rule])
 
 
 def test_rules_from_table_dont_care_and_not():

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import re
+from dataclasses import replace
 
 from ..membership import SHAPES
 from ..rules import Rule
@@ -105,7 +106,7 @@ class _Reader(_Grammar):
         # the key of the later one gets its index (variable.unique_names).
         keys = unique_names(t.label for t in terms)
         terms = [
-            t if k == t.name else Term(k, t.shape, t.parameters, t.label)
+            t if k == t.name else replace(t, name=k)
             for k, t in zip(keys, terms, strict=True)
         ]
         return Variable(name, tuple(universe), tuple(terms))

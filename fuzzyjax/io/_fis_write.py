@@ -123,6 +123,17 @@ def dumps(system: FuzzySystem, params: Params, *, fuzzylite_mfs: bool = False) -
                 f"output {v.name!r} has default {value:g} where no rule fires; .fis "
                 f"has no default (MATLAB returns the range midpoint {v.midpoint:g})"
             )
+    if s.is_stateful:
+        _refuse(
+            "lock_previous (an output keeping its previous value where no rule "
+            "fires): .fis systems have no state"
+        )
+    chained = [r for r, c in enumerate(s.chained_clauses) if c]
+    if chained:
+        _refuse(
+            f"rule {chained[0] + 1} reads an output in its premise (a chained engine); "
+            ".fis rules read inputs only"
+        )
     if s.activation.method != "general":
         _refuse(
             f"activation {s.activation.method!r}: .fis has no activation methods "

@@ -67,17 +67,19 @@ class _Reader(_Variables):
         for clause in _split(premise, connective):
             var, negated, term, qualifiers = self.clause(line, clause, allow_not=True)
             hedges.append(qualifiers)
-            if var in output_names:
+            if var not in by_name and var not in output_names:
                 self.fail(
                     line,
-                    f"output {var!r} used in a premise (a chained engine) is not "
-                    "supported",
+                    f"no input or output variable {var!r} (inputs: "
+                    f"{', '.join(by_name)}; outputs: {', '.join(output_names)})",
                 )
-            if var not in by_name:
-                self.fail(
-                    line, f"no input variable {var!r} (inputs: {', '.join(by_name)})"
-                )
-            self.check_term(line, by_name[var], term)
+            # (an output in a premise: fuzzylite's chained engines)
+            variable = by_name.get(var) or output_names[var]
+            if term is None:  # 'x is any': the hedge on the first term
+                if not variable.terms:
+                    self.fail(line, f"{var!r} has no terms for 'is any'")
+                term = variable.term_names[0]
+            self.check_term(line, variable, term)
             antecedent.append((var, term, negated))
         consequent, conclusion_hedges = [], []
         for clause in _split(conclusion, "and"):
@@ -108,8 +110,11 @@ class _Reader(_Variables):
         var, middle, term = words[0], words[2:-1], words[-1]
         negated = bool(middle) and middle[0] == "not" and allow_not
         qualifiers = tuple(middle[1:] if negated else middle)
+        if term == "any" and allow_not:  # 'x is any': any term, always 1
+            qualifiers, term = (*qualifiers, "any"), None
         for hedge in qualifiers:
-            if hedge not in SUPPORTED_HEDGES or (hedge == "not" and not allow_not):
+            consequent_only = hedge in ("not", "any")
+            if hedge not in SUPPORTED_HEDGES or (consequent_only and not allow_not):
                 self.fail(
                     line,
                     f"hedge {hedge!r} in {' '.join(words)!r} is not supported"
@@ -117,7 +122,7 @@ class _Reader(_Variables):
                         f" (supported: {', '.join(SUPPORTED_HEDGES)})"
                         if allow_not
                         else " in a consequent"
-                        if hedge == "not"
+                        if consequent_only
                         else ""
                     ),
                 )
@@ -151,13 +156,9 @@ class _Reader(_Variables):
             self.fail_end("expected an OutputVariable")
         if not rule_blocks:
             self.fail_end("expected a RuleBlock")
-        for b in out_blocks:
-            if self.boolean(b, "lock-previous", False):
-                self.fail(
-                    b.keys["lock-previous"][1],
-                    "lock-previous: true (keeping the last value when no rule fires) "
-                    "is not supported",
-                )
+        # lock-previous: the output keeps its last value where no rule fires (a
+        # stateful system: fuzzyjax.evaluate_sequence)
+        locks = tuple(self.boolean(b, "lock-previous", False) for b in out_blocks)
         defuzz = [self.defuzzifier(b) for b in out_blocks]
         first = defuzz[0]
         for b, d in zip(out_blocks, defuzz, strict=True):
@@ -216,6 +217,7 @@ class _Reader(_Variables):
             ]
         for b, v in zip(out_blocks, outputs, strict=True):
             defaults.append(self.default(b, v))
+        self.function_names(in_blocks, inputs, out_blocks, outputs, kind)
         methods = self.operators(rule_blocks, kind)
         rules = []
         for rb in rule_blocks:
@@ -242,6 +244,7 @@ class _Reader(_Variables):
                     else {}
                 ),
                 defaults=None if all(d is None for d in defaults) else tuple(defaults),
+                lock_previous=locks,
                 name=name,
                 **methods,
             )
@@ -260,7 +263,10 @@ class _Reader(_Variables):
         ins, outs = maps
         rules = [
             Rule(
-                tuple((ins[v][0].name, ins[v][1][t], n) for v, t, n in rule.antecedent),
+                tuple(
+                    ((ins.get(v) or outs[v])[0].name, (ins.get(v) or outs[v])[1][t], n)
+                    for v, t, n in rule.antecedent
+                ),
                 tuple((outs[v][0].name, outs[v][1][t]) for v, t in rule.consequent),
                 rule.connective,
                 rule.weight,

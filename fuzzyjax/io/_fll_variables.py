@@ -4,7 +4,9 @@ the end-point grid a ``# fuzzyjax:`` comment restores, and the kept names."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
+from ..membership import FUNCTION
 from ..variable import Term, Variable, unique_names
 from ._fll_format import (
     _INTEGRAL,
@@ -51,10 +53,41 @@ class _Variables(_Grammar):
         # (variable.unique_names), so the rules' names select the first.
         keys = unique_names(t.name for t in terms)
         terms = [
-            t if k == t.name else Term(k, t.shape, t.parameters, t.name)
+            t if k == t.name else replace(t, name=k, label=t.name)
             for k, t in zip(keys, terms, strict=True)
         ]
         return Variable(name, universe, tuple(terms))
+
+    def function_names(self, in_blocks, inputs, out_blocks, outputs, kind):
+        """Refuse, with the term's line, a Function reading a name it cannot: a
+        membership function reads ``x``, a Takagi-Sugeno consequent the inputs and
+        the outputs before its own."""
+        names = [v.name for v in inputs]
+        for label, blocks, variables in (
+            ("input", in_blocks, inputs),
+            ("output", out_blocks, outputs),
+        ):
+            for b, v in zip(blocks, variables, strict=True):
+                for (line, _, _), t in zip(b.terms, v.terms, strict=True):
+                    if t.shape != FUNCTION:
+                        continue
+                    consequent = label == "output" and kind == "sugeno"
+                    readable = names if consequent else ["x"]
+                    unknown = [n for n in t.expression.names if n not in readable]
+                    if unknown:
+                        self.fail(
+                            line,
+                            f"term {t.name!r} of {v.name!r}: the Function reads "
+                            f"{unknown[0]!r}, which is not "
+                            + (
+                                "an input or an output before this one (inputs "
+                                "and outputs before it: " + ", ".join(readable) + ")"
+                                if consequent
+                                else "'x' (a Function membership term reads x only)"
+                            ),
+                        )
+                if label == "output":
+                    names.append(v.name)
 
     def originals(self, block: _Block, v: Variable):
         """``v`` with the names and labels a ``# fuzzyjax:`` comment kept, and the
@@ -64,7 +97,7 @@ class _Variables(_Grammar):
         for t, (_, _, options) in zip(v.terms, block.terms, strict=True):
             name = options.get("name", t.name)
             label = options.get("label", name if "name" in options else t.label)
-            terms.append(Term(name, t.shape, t.parameters, label))
+            terms.append(replace(t, name=name, label=label))
             renamed[t.name] = name
         try:
             v = Variable(block.options.get("name", v.name), v.universe, tuple(terms))
@@ -77,6 +110,12 @@ class _Variables(_Grammar):
         if len(words) < 2:
             self.fail(line, f"expected 'term: name Type parameters', got {text!r}")
         name, type_ = words[0], words[1]
+        if type_ == "Function":
+            formula = text.split(None, 2)[2] if len(words) > 2 else ""
+            try:
+                return Term(name, FUNCTION, (), formula=formula)
+            except ValueError as e:
+                self.fail(line, f"{var!r}: {e}")
         if type_ not in _TERMS:
             self.fail(
                 line,

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import json
 
+from .. import expression
+from ..membership import FUNCTION
 from ..rules import Rule
 from ..system import FuzzySystem, Params
 from ..variable import Term, Variable
@@ -48,7 +50,11 @@ def _inverse(table: dict, value: str, what: str) -> str:
     _refuse(f"{what} {value!r} has no fuzzylite name")
 
 
-def _term_line(v: Variable, t: Term, label: str, written: str) -> str:
+def _term_line(v: Variable, t: Term, label: str, written: str, names=None) -> str:
+    if t.shape == FUNCTION:  # its names as written, fuzzylite's unary minus
+        tree = expression.rename(t.expression.tree, names or {})
+        text = expression.text(tree, t.parameters, minus=".-")
+        return f"  term: {written} Function {text}{_kept(t.name, written, t.label)}"
     type_ = _SHAPE_TO_TERM.get(t.shape)
     if type_ is None:
         _refuse(
@@ -77,10 +83,15 @@ def _activation_text(a) -> str:
 
 def _rule_text(rule: Rule, ins: dict, outs: dict) -> str:
     hedged = lambda h: "".join(f"{w} " for w in h)  # noqa: E731
+
+    def clause(k, v, t, n):
+        variable, terms = ins.get(v) or outs[v]  # (an output: a chained engine)
+        h = rule.clause_hedges(k)
+        term = "" if "any" in h else terms[t]  # (fuzzylite: 'x is any', no term)
+        return f"{variable} is {'not ' if n else ''}{hedged(h)}{term}".rstrip()
+
     premise = f" {rule.connective} ".join(
-        f"{ins[v][0]} is {'not ' if n else ''}{hedged(rule.clause_hedges(k))}"
-        f"{ins[v][1][t]}"
-        for k, (v, t, n) in enumerate(rule.antecedent)
+        clause(k, v, t, n) for k, (v, t, n) in enumerate(rule.antecedent)
     )
     try:
         carried = written_hedges(rule)
@@ -116,6 +127,9 @@ def dumps(system: FuzzySystem, params: Params) -> str:
     """The .fll text of ``system`` with the values in ``params`` (see ``save_fll``)."""
     s = bake(system, params, ".fll")
     ins, outs = _written_names(s)
+    locks = s.lock_previous or (False,) * len(s.outputs)
+    written = {n: ident for n, (ident, _) in ins.items()}
+    written.update({n: ident for n, (ident, _) in outs.items()})
     engine = fll_identifier(s.name)
     lines = [f"Engine: {engine}{_kept(s.name, engine)}"]
     for v in s.inputs:
@@ -164,9 +178,9 @@ def dumps(system: FuzzySystem, params: Params) -> str:
             f"  aggregation: {aggregation}",
             f"  defuzzifier: {defuzzifier}",
             f"  default: {number(default)}",
-            "  lock-previous: false",
+            f"  lock-previous: {'true' if locks[o] else 'false'}",
         ]
-        lines += [_term_line(v, t, "output", terms[t.name]) for t in v.terms]
+        lines += [_term_line(v, t, "output", terms[t.name], written) for t in v.terms]
     implication = _inverse(_TNORMS, s.implication, "implication") if mamdani else "none"
     lines += [
         "RuleBlock: rules",

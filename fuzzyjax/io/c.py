@@ -178,6 +178,8 @@ def check_exportable(system: FuzzySystem) -> None:
         _check_fields(rule, f"rule {r + 1}:")
         if rule.connective not in ("and", "or"):
             _refuse(f"rule {r + 1}: connective {rule.connective!r}")
+        if system.chained_clauses[r]:
+            _refuse(f"rule {r + 1}: a premise on an output (a chained engine)")
 
 
 def _check_values(system: FuzzySystem, params: Params):

@@ -34,8 +34,12 @@ pairs) as they are;
 Bell (center, width, slope) -> bell ``(width, slope, center)``; Sigmoid (inflection,
 slope) -> sigmoid ``(slope, inflection)``; SigmoidDifference and SigmoidProduct (left,
 rising, falling, right) -> ``(rising, left, falling, right)``; Sugeno outputs Constant
-and Linear (one coefficient per input, then a constant). A trailing height parameter
-is accepted when it is 1. Infinite parameters (our open shoulders) are ``-inf``/``inf``.
+and Linear (one coefficient per input, then a constant). Function (fuzzylite's
+expression, ``fuzzyjax.expression``; its numbers are the term's parameters) as a
+membership term reading ``x`` and as a Sugeno consequent reading the inputs and the
+outputs before its own; written back with fuzzylite's unary minus ``.-``. A trailing
+height parameter is accepted when it is 1. Infinite parameters (our open shoulders)
+are ``-inf``/``inf``.
 
 Operators: every fuzzylite t-norm (Minimum, AlgebraicProduct, BoundedDifference,
 DrasticProduct, EinsteinProduct, HamacherProduct, NilpotentMinimum) as conjunction or
@@ -78,12 +82,17 @@ range widened by half a step on each side, over which fuzzylite's ``N`` cell mid
 are exactly our ``N`` points, and a ``# fuzzyjax: grid=endpoints lo=.. hi=..``
 comment from which ``load_fll`` restores the original range.
 
-Refused when loading (with the file, line and feature named): the ``any`` hedge, rules
-mixing ``and`` and ``or``, outputs used as inputs (chained engines), per-output
-differences in aggregation, terms we lack (Binary, Function,
-...), a height other than 1, an activation other than General over several RuleBlocks,
-lock-previous, lock-range on inputs or Sugeno outputs, disabled variables or rule
-blocks. Refused when saving: parameters that break a shape's rules.
+Outputs in premises (chained engines: ``if power is LOW then ...``) read the output
+term's activation by the rules before them (``FuzzySystem.chained_clauses``);
+``x is any`` is the ``any`` hedge (always 1); ``lock-previous: true`` makes the
+system stateful (``FuzzySystem.lock_previous``, ``fuzzyjax.evaluate_sequence``).
+
+Refused when loading (with the file, line and feature named): rules mixing ``and``
+and ``or``, ``any`` in a conclusion, per-output differences in aggregation, terms we
+lack, Function terms reading other names, a height other than 1, an activation other
+than General over several RuleBlocks, lock-range on inputs or Sugeno outputs,
+disabled variables or rule blocks. Refused when saving: parameters that break a
+shape's rules.
 
 Two terms of one variable may share a name, as in fuzzylite: a rule naming it finds
 the first, and the later one keeps the name as its label under a key of its own

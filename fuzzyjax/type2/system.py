@@ -98,6 +98,16 @@ class Type2System:
                 f"system {self.base.name!r} has {self.base.activation.method} "
                 "activation; interval type-2 firing here activates every rule"
             )
+        if self.base.is_stateful:
+            raise ValueError(
+                f"system {self.base.name!r} is stateful (lock_previous); interval "
+                "type-2 evaluation has no state"
+            )
+        if self.base.is_chained:
+            raise ValueError(
+                f"system {self.base.name!r} has rules reading outputs (a chained "
+                "engine); interval type-2 firing reads inputs only"
+            )
         if any(r.hedges or r.consequent_hedges for r in self.base.rules):
             raise ValueError(
                 f"system {self.base.name!r} has rules with hedges; interval type-2 "
