@@ -24,6 +24,7 @@ FUZZYLITE = {
     "extremely": fl.Extremely,
     "seldom": fl.Seldom,
     "not": fl.Not,
+    "any": fl.Any,
 }
 D = np.concatenate(
     [
