@@ -293,12 +293,6 @@ def with_truncation(objective: TrackingObjective, truncate: int | None):
 
 
 @jax.jit
-def cost(objective, decision):
-    """``objective(decision)``, jitted."""
-    return objective(decision)
-
-
-@jax.jit
 def batch_path_costs(objective, population):
     """``objective.batch_path_costs(population)``, jitted."""
     return objective.batch_path_costs(population)
