@@ -9,7 +9,9 @@ Smallest and largest of maximum come in two meanings, each by its own name: MATL
 ``som`` / ``lom`` take the maximum point of smallest / largest *absolute value* (ties:
 the lower point), fuzzylite's ``leftmost_maximum`` / ``rightmost_maximum`` the
 leftmost / rightmost maximum point. ``.fis`` files load with the first, ``.fll`` with
-the second. Each returns ``default`` where the set is empty (no rule fired), never NaN,
+the second. The mean of maximum too: MATLAB's ``mom`` averages every maximum point,
+fuzzylite's MeanOfMaximum (``middle_of_first_maximum``) takes the middle of the first
+run of them. Each returns ``default`` where the set is empty (no rule fired), never NaN,
 and its gradients are finite there too.
 
 A set (or a Sugeno rule base) is empty only where its total is below the dtype's
@@ -35,6 +37,7 @@ MAMDANI_DEFUZZIFIERS = (
     "lom",
     "leftmost_maximum",
     "rightmost_maximum",
+    "middle_of_first_maximum",
 )
 SUGENO_DEFUZZIFIERS = ("weighted_average", "weighted_sum")
 
@@ -173,6 +176,19 @@ def rightmost_maximum(membership, z, default):
     return jnp.where(empty, default, z[last])
 
 
+def middle_of_first_maximum(membership, z, default):
+    """fuzzylite's MeanOfMaximum: the middle of the first run of maximum points
+    (MATLAB's ``mom`` is the mean of all of them: the two differ where separate
+    plateaus tie)."""
+    empty, at_peak = _maxima(membership)
+    first = jnp.argmax(at_peak, axis=-1)
+    k = jnp.arange(z.shape[0])
+    gap = ~at_peak & (k > first[..., None])  # below the peak after the first run
+    end = jnp.where(gap.any(axis=-1), jnp.argmax(gap, axis=-1) - 1, z.shape[0] - 1)
+    value = jnp.clip(0.5 * z[first] + 0.5 * z[end], z[0], z[-1])  # (no overflow)
+    return jnp.where(empty, default, value)
+
+
 MAMDANI = {
     "centroid": centroid,
     "bisector": bisector,
@@ -181,6 +197,7 @@ MAMDANI = {
     "lom": largest_of_maximum,
     "leftmost_maximum": leftmost_maximum,
     "rightmost_maximum": rightmost_maximum,
+    "middle_of_first_maximum": middle_of_first_maximum,
 }
 
 

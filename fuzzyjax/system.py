@@ -58,7 +58,8 @@ class FuzzySystem:
         aggregation: ``"max"``, ``"sum"`` or ``"probor"``; Mamdani only.
         defuzzifier: Mamdani ``"centroid"``, ``"bisector"``, ``"mom"``, ``"som"``,
             ``"lom"`` (MATLAB's: smallest / largest absolute value),
-            ``"leftmost_maximum"``, ``"rightmost_maximum"`` (fuzzylite's); Sugeno
+            ``"leftmost_maximum"``, ``"rightmost_maximum"``,
+            ``"middle_of_first_maximum"`` (fuzzylite's); Sugeno
             ``"weighted_average"`` or ``"weighted_sum"``. One for all outputs (as
             MATLAB), or a tuple with one per output (as fuzzylite); see
             ``defuzzifier_of``.

@@ -88,6 +88,9 @@ class Term:
                 raise ValueError(f"term {self.name!r}: parameters contain NaN")
             if not spec.ordered and not spec.variadic:  # (points: _check_points)
                 for label, p in zip(spec.parameters, self.parameters, strict=True):
+                    # (a Binary's direction may be infinite: fuzzylite's +-inf side)
+                    if self.shape == "binary" and label == "direction" and p == p:
+                        continue
                     if not math.isfinite(p):
                         raise ValueError(
                             f"term {self.name!r} ({self.shape}): parameter {label} = "

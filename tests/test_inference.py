@@ -98,8 +98,11 @@ def defuzzify_reference(method, agg, grid, default):
     if method == "bisector":
         c = np.cumsum(agg)
         return grid[np.nonzero(c >= c[-1] / 2)[0][0]]
-    top = grid[np.nonzero(agg >= agg.max() * (1 - 1e-6))[0]]
+    at = np.nonzero(agg >= agg.max() * (1 - 1e-6))[0]
+    top = grid[at]
+    run = at[: np.argmax(np.diff(np.append(at, at[-1] + 2)) > 1) + 1]  # the first run
     return {
+        "middle_of_first_maximum": 0.5 * (grid[run[0]] + grid[run[-1]]),  # fuzzylite
         "mom": top.mean(),
         "som": top[np.argmin(np.abs(top))],  # MATLAB: smallest absolute value
         "lom": top[np.argmax(np.abs(top))],

@@ -210,6 +210,14 @@ def _valid_choice(method, mu, z, got, slack):
         return loose[k] and not strict[:k].any()
     if method == "rightmost_maximum":
         return loose[k] and not strict[k + 1 :].any()
+    if method == "middle_of_first_maximum":  # between two loose ends of a first run
+        first = int(np.argmax(loose))
+        return any(
+            abs(got - 0.5 * (z[a] + z[b])) <= slack * max(1.0, abs(got))
+            for a in range(first, int(np.argmax(strict)) + 1)
+            for b in range(a, len(z))
+            if loose[a : b + 1].all() and not strict[:a].any()
+        )
     size = np.abs(z)
     if method == "som":
         return loose[k] and not (strict & (size < size[k] * (1 - slack))).any()

@@ -47,16 +47,6 @@ FLL_ONLY = {
     "mamdani/SimpleDimmerInverse": "at least one input index",
     "takagi-sugeno/approximation": "'function' is not supported",
 }
-# Example -> (output, fraction of rows within 1e-6, why the others differ).
-DIFFERENT = {
-    "mamdani/Laundry": (
-        "Detergent",
-        0.95,
-        "fuzzylite's MeanOfMaximum is the middle of the first maximal plateau, "
-        "fuzzyjax's mom the mean of all maximal points: they differ where two "
-        "plateaus tie",
-    ),
-}
 FUZZYLITE_ACTIVATION_TOLERANCE = 1e-6
 FUZZYLITE_GENERAL = Activation(
     "threshold", threshold=FUZZYLITE_ACTIVATION_TOLERANCE, comparison=">"
@@ -85,7 +75,7 @@ def _oracle_data():
 
 def test_the_examples_are_there():
     assert len(EXAMPLES) > 30
-    assert set(REFUSED) | set(FLL_ONLY) | set(DIFFERENT) <= set(EXAMPLES)
+    assert set(REFUSED) | set(FLL_ONLY) <= set(EXAMPLES)
 
 
 @pytest.mark.parametrize("name", EXAMPLES or ["none"])
@@ -135,11 +125,6 @@ def test_example(name, record_property):
     record_property("max_abs_error", float(np.nanmax(np.abs(ours - expected))))
     record_property("nan_rows", int(nan.any(axis=1).sum()))
     tolerance = LOOSER.get(name, 1e-6)
-    if name in DIFFERENT:
-        output, share, why = DIFFERENT[name]
-        o = system.output_names.index(output)
-        assert (error[:, o] <= tolerance).mean() >= share, why
-        error[:, o] = 0.0  # (the other outputs agree everywhere)
     assert error.max() <= tolerance, f"max error {error.max():.3g} of the range"
     if name in LOOSER:  # with fuzzylite's activation tolerance, within 1e-6 too
         assert system.activation.method == "general"

@@ -34,6 +34,7 @@ FLL_DEFUZZIFIERS = (
     "mom",
     "leftmost_maximum",
     "rightmost_maximum",
+    "middle_of_first_maximum",
 )
 
 

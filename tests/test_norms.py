@@ -110,7 +110,9 @@ def test_discrete_gradients_are_finite_everywhere():
 
 def test_binary_matches_fuzzylite():
     rng = np.random.default_rng(4)
-    for start, direction in [(0.5, 2.0), (0.5, -3.0), (1.0, 1.0), (-2.0, 9.0)]:
+    cases = [(0.5, 2.0), (0.5, -3.0), (1.0, 1.0), (-2.0, 9.0)]
+    cases += [(0.5, np.inf), (0.5, -np.inf)]  # fuzzylite's sides: +-inf
+    for start, direction in cases:
         theirs = fl.Binary("b", start, direction)
         x = np.concatenate([rng.uniform(-5, 5, 50), [start, -np.inf, np.inf]])
         expected = np.array([theirs.membership(v) for v in x])
@@ -121,6 +123,56 @@ def test_binary_matches_fuzzylite():
             jnp.asarray(x, jnp.float32), start, direction
         )
         assert all(np.isfinite(np.asarray(part)).all() for part in g)
+
+
+def test_binary_with_an_infinite_direction_loads_writes_and_exports():
+    text = BINARY_ENGINE
+    system, _ = fllio.loads(text)
+    with jax.enable_x64(True):
+        params = system.init_params(np.float64)
+    assert system.inputs[0].terms[0].parameters == (0.4, np.inf)
+    assert fllio.loads(fllio.dumps(system, params))[0] == system
+    back = fj.io.fis.loads(fj.io.fis.dumps(system, params, fuzzylite_mfs=True))[0]
+    assert back.inputs == system.inputs
+    assert "HUGE_VAL" not in dumps_c(system, params)[1]  # (only its side matters)
+    engine = fl.FllImporter().from_string(text)
+    x = np.linspace(0, 1, 41)[:, None]
+    expected = []
+    for row in x:
+        engine.input_variables[0].value = float(row[0])
+        engine.process()
+        expected.append(engine.output_variables[0].value)
+    with jax.enable_x64(True):
+        ours = fj.evaluate(system, params, x)[:, 0]
+    np.testing.assert_allclose(np.asarray(ours), expected, atol=1e-12)
+    with pytest.raises(ValueError, match="parameters contain NaN"):
+        fj.Term("b", "binary", (0.0, np.nan))
+
+
+BINARY_ENGINE = """\
+Engine: sides
+InputVariable: a
+  enabled: true
+  range: 0.000 1.000
+  term: up Binary 0.4 inf
+  term: down Binary 0.6 -inf
+OutputVariable: y
+  enabled: true
+  range: 0.000 1.000
+  aggregation: Maximum
+  defuzzifier: Centroid 100
+  default: nan
+  term: lo Triangle 0 0.2 0.5
+  term: hi Triangle 0.5 0.8 1
+RuleBlock:
+  enabled: true
+  conjunction: none
+  disjunction: none
+  implication: Minimum
+  activation: General
+  rule: if a is up then y is hi
+  rule: if a is down then y is lo
+"""
 
 
 def test_discrete_terms_are_checked():

@@ -231,6 +231,19 @@ class OutputWriter:
                 "            }",
                 f"            out[{o}] = {zt}[g];",
             ]
+        elif method == "middle_of_first_maximum":
+            lines += [
+                "            { int first, end;",
+                "            (void)ratio;",
+                f"            for (g = 0; g < {G} - 1 && !(agg[g] >= cut); ++g) {{",
+                "            }",
+                "            first = g;",
+                f"            for (end = g; end + 1 < {G} && agg[end + 1] >= cut; "
+                "++end) {",
+                "            }",
+                f"            out[{o}] = {self.lit(0.5)} * {zt}[first] + "
+                f"{self.lit(0.5)} * {zt}[end]; }}",
+            ]
         elif method == "rightmost_maximum":
             lines += [
                 "            (void)ratio;",

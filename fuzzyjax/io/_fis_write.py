@@ -59,10 +59,12 @@ def _mf_line(k, var, term, label, fuzzylite_mfs) -> str:
                 f"{where}: an infinite foot needs an infinite shoulder too "
                 f"(a = b = -inf or c = d = inf), got {p}"
             )
-    elif not all(math.isfinite(x) for x in p):
+    elif not all(math.isfinite(x) for x in p) and not (
+        term.shape == "binary" and math.isfinite(p[0])  # (a side: +-Inf)
+    ):
         _refuse(
             f"{where}: infinite parameters {p}; .fis writes only trapezoid open "
-            "shoulders as Inf"
+            "shoulders and a binary's direction as Inf"
         )
     values = p if mf.order is None else [None] * len(p)
     if mf.order is not None:

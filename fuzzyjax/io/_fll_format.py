@@ -67,7 +67,7 @@ _ACTIVATIONS = {
 _INTEGRAL = {
     "Centroid": "centroid",
     "Bisector": "bisector",
-    "MeanOfMaximum": "mom",
+    "MeanOfMaximum": "middle_of_first_maximum",
     "SmallestOfMaximum": "leftmost_maximum",
     "LargestOfMaximum": "rightmost_maximum",
 }

@@ -182,7 +182,13 @@ class _Variables(_Grammar):
                     self.fail(line, f"{name} resolution {rest[0]!r} is not an integer")
                 if resolution < 2 or len(rest) > 1:
                     self.fail(line, f"expected '{name} N' with N >= 2, got {value!r}")
-            return "mamdani", _INTEGRAL[name], resolution, line
+            method = _INTEGRAL[name]
+            if (
+                method == "middle_of_first_maximum"
+                and block.options.get("defuzzifier") == "mom"
+            ):  # (save_fll's note: MATLAB's mean of all maximum points)
+                method = "mom"
+            return "mamdani", method, resolution, line
         if name in _WEIGHTED:
             if rest and rest != ["TakagiSugeno"] and rest != ["Automatic"]:
                 self.fail(

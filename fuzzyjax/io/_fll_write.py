@@ -165,6 +165,12 @@ def dumps(system: FuzzySystem, params: Params) -> str:
                     f"differs from fuzzylite's on output {v.name!r}, whose range "
                     f"{v.universe} holds both signs"
                 )
+            if method == "mom":  # fuzzylite's is the first run's middle: a note
+                lines.append(
+                    "  # fuzzyjax: defuzzifier=mom (the mean of all maximum points; "
+                    "fuzzylite's MeanOfMaximum takes the middle of the first run)"
+                )
+                method = "middle_of_first_maximum"
             defuzzifier = f"{_inverse(_INTEGRAL, method, 'defuzzifier')} "
             defuzzifier += str(resolution)
         else:

@@ -68,6 +68,7 @@ DEFUZZIFIERS = {
         "lom",
         "leftmost_maximum",
         "rightmost_maximum",
+        "middle_of_first_maximum",
     ),
     "sugeno": ("weighted_average", "weighted_sum"),
 }

@@ -62,9 +62,12 @@ activation too. ``load_fll`` reads that into each conclusion's own hedges
 (``Rule.consequent_hedges``) and ``save_fll`` writes the conclusions fewest hedges
 first so that fuzzylite reads the same back (refusing a rule where no order does).
 
-Defuzzifiers: Centroid, Bisector, MeanOfMaximum, SmallestOfMaximum, LargestOfMaximum
-with a resolution N (fuzzylite samples the midpoints of N cells: ``grid="midpoints"``,
-``resolution=N``; default 100); WeightedAverage and WeightedSum (TakagiSugeno or
+Defuzzifiers: Centroid, Bisector, MeanOfMaximum (``middle_of_first_maximum``: the
+middle of the first run of maximum points; MATLAB's ``mom``, the mean of all of them,
+is written as MeanOfMaximum with a ``# fuzzyjax: defuzzifier=mom`` note that
+``load_fll`` reads back), SmallestOfMaximum, LargestOfMaximum with a resolution N
+(fuzzylite samples the midpoints of N cells: ``grid="midpoints"``, ``resolution=N``;
+default 100); WeightedAverage and WeightedSum (TakagiSugeno or
 Automatic) for Sugeno systems. Each output keeps its own defuzzifier and resolution
 (``FuzzySystem.defuzzifier`` / ``resolution`` as tuples, one per output, where they
 differ); all outputs must be Mamdani or all Takagi-Sugeno. (fuzzylite's Bisector and
