@@ -7,9 +7,10 @@ domain give the logarithm of the smallest normal number; ``sqrt`` of a negative 
 gives 0; ``asin``, ``acos``, ``acosh`` and ``atanh`` take their argument clamped into
 their domain; a negative number to a non-integer power gives 0; every node's value
 is clamped to the largest finite number of its dtype, and a NaN input counts as 0.
-Derivatives are those of the guarded functions, clamped to finite values (0 where an
-argument is clamped or guarded). ``%`` is C's ``fmod`` (the sign of the dividend),
-``round`` rounds halves away from zero, as fuzzylite's C++ library.
+Derivatives are those of the guarded functions (0 where an argument is clamped or
+guarded), clamped to the largest finite number over 2^32 (so that a name read in many
+places still sums to a finite derivative). ``%`` is C's ``fmod`` (the sign of the
+dividend), ``round`` rounds halves away from zero, as fuzzylite's C++ library.
 """
 
 from __future__ import annotations
@@ -27,6 +28,13 @@ def _finite(v):
     return jnp.where(jnp.isnan(v), 0.0, jnp.clip(v, -big, big))
 
 
+def _bounded(v):
+    """``_finite`` with a bound 2^32 times smaller: a derivative, so that the sum of
+    a name's contributions from many places in the tree stays finite."""
+    big = jnp.finfo(v.dtype).max * 2.0**-32
+    return jnp.where(jnp.isnan(v), 0.0, jnp.clip(v, -big, big))
+
+
 def _guarded(primal, partials):
     """An operation whose value and derivatives are made finite (``_finite``)."""
 
@@ -39,7 +47,7 @@ def _guarded(primal, partials):
 
     def bwd(args, g):
         return tuple(
-            jnp.broadcast_to(_finite(_finite(d) * g).astype(a.dtype), jnp.shape(a))
+            jnp.broadcast_to(_bounded(_bounded(d) * g).astype(a.dtype), jnp.shape(a))
             for d, a in zip(partials(*args), args, strict=True)
         )
 

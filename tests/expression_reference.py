@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from fuzzyjax.expression import Name, Number
 
 
@@ -64,12 +66,13 @@ def _python(f, a, tiny):  # noqa: C901  (one branch per function)
         return -x
     if f in ("abs", "fabs"):
         return abs(x)
+    # (IEEE floor and ceil, which keep the sign of a zero: ceil(-0.5) is -0.0)
     if f == "round":
-        return math.floor(x + 0.5) if x > 0 else math.ceil(x - 0.5)
+        return float(np.floor(x + 0.5)) if x > 0 else float(np.ceil(x - 0.5))
     if f == "floor":
-        return float(math.floor(x)) if math.isfinite(x) else x
+        return float(np.floor(x))
     if f == "ceil":
-        return float(math.ceil(x)) if math.isfinite(x) else x
+        return float(np.ceil(x))
     if f == "asin":
         return math.asin(max(-1.0, min(1.0, x)))
     if f == "acos":

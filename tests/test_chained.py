@@ -157,3 +157,49 @@ def test_refused_where_not_expressible(tmp_path):
 def test_unknown_premise_names_say_inputs_and_outputs():
     with pytest.raises(FormatError, match="no input or output variable 'dim'"):
         fll.loads(engine(["if dim is LOW then power is HIGH"]))
+
+
+SUGENO = """\
+Engine: chained_sugeno
+InputVariable: u
+  enabled: true
+  range: 0.000 1.000
+  term: lo Triangle 0 0.2 0.7
+  term: hi Triangle 0.3 0.8 1
+OutputVariable: y
+  enabled: true
+  range: 0.000 2.000
+  aggregation: none
+  defuzzifier: WeightedAverage TakagiSugeno
+  default: nan
+  term: a Constant 0.5
+  term: b Constant 1.5
+OutputVariable: z
+  enabled: true
+  range: 0.000 2.000
+  aggregation: none
+  defuzzifier: WeightedSum TakagiSugeno
+  default: nan
+  term: c Constant 1.0
+  term: d Linear 2 0.1
+RuleBlock:
+  enabled: true
+  conjunction: AlgebraicProduct
+  disjunction: AlgebraicSum
+  implication: none
+  activation: General
+  rule: if u is lo then y is a
+  rule: if u is hi then y is a with 0.5
+  rule: if u is hi then y is b
+  rule: if y is a then z is c
+  rule: if y is somewhat b or u is lo then z is d
+"""
+
+
+def test_sugeno_premises_sum_the_activations_so_far():
+    # (fuzzylite: with no aggregation a term concluded twice sums its degrees)
+    compare(SUGENO)
+    system, params = fll.loads(SUGENO)
+    x = np.array([[0.5]])  # lo = 0.4, hi = 0.4: 'y is a' = 0.4 + 0.5 * 0.4
+    strengths = np.asarray(fj.firing_strengths(system, params, x))[0]
+    np.testing.assert_allclose(strengths[3], 0.4 + 0.2, rtol=1e-12)

@@ -152,8 +152,13 @@ UNARY = [f for f, n in ex.FUNCTIONS.items() if n == 1] + ["neg"]
 BINARY = [f for f, n in ex.FUNCTIONS.items() if n == 2] + list(ex.BINARY.values())
 # Functions that jump take arguments built from operations that round alike in JAX
 # and in Python (a jump would turn one ulp of a transcendental function into a unit).
+# atan2 jumps across a signed zero: its arguments too (min and max may choose
+# between 0 and -0 differently).
 STEPS = {"floor", "ceil", "round", "eq", "neq", "gt", "ge", "lt", "le", "fmod"}
-EXACT = {"add", "sub", "mul", "neg", "abs", "fabs", "min", "max"}
+STEPS |= {"atan2"}
+# and functions that amplify one ulp without bound near an end of their domain
+STEPS |= {"atanh", "asin", "acos", "acosh", "tan", "log", "log10", "log1p"}
+EXACT = {"add", "sub", "mul", "neg", "abs", "fabs"}
 
 
 def random_tree(rng, numbers, depth, exact=False):
