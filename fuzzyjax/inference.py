@@ -43,6 +43,7 @@ from . import operators as op
 from .expression_ops import evaluate as evaluate_expression
 from .membership import FUNCTION
 from .norms import SNORMS, TNORMS
+from .saturate import saturated
 from .system import FuzzySystem, Params
 
 # Rows per chunk for large batches: the (chunk, terms, grid) work stays in cache.
@@ -161,6 +162,16 @@ def aggregate_sets(system: FuzzySystem, activation, sets):
     return agg
 
 
+def linear_input_bound(dtype) -> np.floating:
+    """The magnitude at which a linear consequent reads its inputs saturated:
+    ``sqrt`` of the dtype's largest finite value (1.8e19 in float32, 1.3e154 in
+    float64). A consequent's gradient with respect to its coefficients is the input
+    itself, summed over a batch and multiplied by the cotangent; an input at the
+    dtype's largest value would overflow that product, one at this bound cannot. NaN
+    inputs read as 0 (the NaN row's rules do not fire anyway)."""
+    return np.sqrt(np.finfo(dtype).max)
+
+
 def _sugeno_output(
     system: FuzzySystem, params: Params, x, activation, o: int, earlier=()
 ):
@@ -169,7 +180,8 @@ def _sugeno_output(
     var = system.outputs[o]
     plan = firing.items(system, o)
     big = jnp.finfo(x.dtype).max
-    x_safe = jnp.where(jnp.isnan(x), 0.0, jnp.clip(x, -big, big))
+    bound = linear_input_bound(x.dtype)
+    x_safe = jnp.where(jnp.isnan(x), 0.0, jnp.clip(x, -bound, bound))
     values = []
     for t in var.terms:
         p = params.outputs[var.name][t.name]
@@ -285,10 +297,11 @@ def evaluate(system: FuzzySystem, params: Params, x):
 
     A NaN input has degree 0 in every term of its variable, and so has its negation
     (``not`` gives 0, not 1): a rule that ANDs such a clause does not fire, and with
-    OR (``max`` or ``probor``, both with neutral element 0) its other clauses decide.
+    OR (every s-norm has the neutral element 0) its other clauses decide.
     Where nothing fires the output is its default; the C export
     (``fuzzyjax.io.save_c``) computes the same. Infinite inputs take each membership
-    function's limit.
+    function's limit. Gradients are finite: a derivative larger than the dtype can
+    hold takes its largest finite value (``fuzzyjax.saturate``).
     """
     if system.is_stateful:
         locked = zip(system.output_names, system.lock_previous, strict=True)
@@ -301,6 +314,7 @@ def evaluate(system: FuzzySystem, params: Params, x):
     system.check_params(params)
     x = _check_input(system, x)
     check_universes(system, x.dtype)
+    params, x = saturated((params, x))  # gradients never overflow to inf or NaN
     batch = x.shape[:-1]
     rows = x.reshape(-1, x.shape[-1])
 

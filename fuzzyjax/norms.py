@@ -18,7 +18,8 @@ s-norms (OR, aggregation):
 - ``bounded_sum``: ``min(1, a + b)``
 - ``drastic_sum``: ``max(a, b)`` where ``min(a, b) == 0``, else 1
 - ``einstein_sum``: ``(a + b) / (1 + a b)``
-- ``hamacher_sum``: ``(a + b - 2 a b) / (1 - a b)``, 1 where ``a b == 1``
+- ``hamacher_sum``: ``(a + b - 2 a b) / (1 - a b)``, 1 where ``a b == 1`` (computed
+  as ``1 - p q / (p + q - p q)``, ``p = 1 - a``, ``q = 1 - b``, which does not cancel)
 - ``nilpotent_maximum``: ``max(a, b)`` where ``a + b < 1``, else 1
 - ``normalized_sum``: ``(a + b) / max(1, a + b)``
 - ``sum``: ``a + b``, unbounded (UnboundedSum, sum)
@@ -101,7 +102,12 @@ def einstein_sum(a, b):
 
 
 def hamacher_sum(a, b):
-    return _safe_ratio(a + b - 2.0 * a * b, 1.0 - a * b, 1.0)
+    # (a + b - 2ab) / (1 - ab) = 1 - pq / (p + q - pq), p = 1 - a, q = 1 - b: the
+    # textbook form cancels near a = b = 1 (a ratio of two rounding errors, up to 2
+    # in float32); this one stays in [0, 1] (p + q - pq >= max(p, q) >= pq)
+    p, q = 1.0 - a, 1.0 - b
+    pq = p * q
+    return 1.0 - _safe_ratio(pq, p + q - pq, 0.0)
 
 
 def nilpotent_maximum(a, b):

@@ -336,15 +336,33 @@ class FuzzySystem:
         if not jnp.issubdtype(dt, jnp.floating):
             raise ValueError(f"dtype must be a floating type, got {dt}")
 
-        def block(variables):
+        def fitted(values, label):
+            with np.errstate(over="ignore"):
+                cast = np.asarray(values, dt)
+            wide = np.asarray(values, np.float64)
+            bad = np.isfinite(wide) & ~np.isfinite(cast)
+            if bad.any():
+                raise ValueError(
+                    f"{label}: {float(wide[bad][0]):g} does not fit {dt.name} "
+                    f"(largest {float(np.finfo(dt).max):g}); use float64 "
+                    "(jax.config.update('jax_enable_x64', True), init_params(float64))"
+                )
+            return cast
+
+        def block(kind, variables):
             return {
-                v.name: {t.name: np.asarray(t.parameters, dt) for t in v.terms}
+                v.name: {
+                    t.name: fitted(t.parameters, f"{kind} {v.name!r} term {t.name!r}")
+                    for t in v.terms
+                }
                 for v in variables
             }
 
-        weights = np.asarray([r.weight for r in self.rules], dt)
+        weights = fitted([r.weight for r in self.rules], "rule weights")
         # one transfer of the whole tree (a large system has thousands of terms)
-        return jax.device_put(Params(block(self.inputs), block(self.outputs), weights))
+        return jax.device_put(
+            Params(block("input", self.inputs), block("output", self.outputs), weights)
+        )
 
     def check_params(self, params: Params) -> None:
         """Raise a ``ValueError`` naming the first parameter of the wrong structure."""

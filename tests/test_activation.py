@@ -131,8 +131,8 @@ def test_formats_without_activation_methods_refuse_them():
     system = engine(Activation("highest", rules=2))
     with pytest.raises(ValueError, match="activation 'highest'"):
         fisio.dumps(system, system.init_params())
-    with pytest.raises(ValueError, match="activation"):
-        dumps_c(system, system.init_params())
+    # C writes them (tests/test_io_c.py compiles and runs every method)
+    assert "activation: highest" in dumps_c(system, system.init_params()).source
     with pytest.raises(ValueError, match="activation"):
         fj.type2.Type2System(system)
     assert fj.FuzzySystem(

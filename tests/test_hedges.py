@@ -181,8 +181,8 @@ def test_fis_codes_hedges_as_fuzzylite_does():
 
 def test_exporters_that_cannot_say_hedges_refuse():
     system = hedged_system("mamdani")
-    with pytest.raises(ValueError, match="hedges"):
-        dumps_c(system, system.init_params())
+    # C writes them (tests/test_io_c.py compiles and runs every hedge)
+    assert "fj_h_" in dumps_c(system, system.init_params()).source
     with pytest.raises(ValueError, match="hedges"):
         fj.type2.Type2System(system)
     uneven = fj.FuzzySystem(

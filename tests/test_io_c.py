@@ -16,6 +16,7 @@ random systems of each kind (default 3).
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import os
 import subprocess
@@ -101,7 +102,68 @@ def _systems():
     return cases
 
 
-SYSTEMS = _systems()
+HEDGED_RULES = (
+    "if u is very left and v is somewhat plateau then p is low and q is extremely neg",
+    "if u is not seldom mid or w is very neg then p is somewhat centre with 0.7",
+    "if v is extremely spike then q is zero",
+    "if u is round and v is not very step and w is wide then p is high and q is pos "
+    "with 0.4",
+    "if u is bell or v is somewhat narrow then p is very low",
+    "if w is pos then q is seldom pos",
+    "if u is rise and v is fall then p is centre and q is seldom zero with 0.9",
+    "if v is step or w is not neg then q is neg",
+    # the 'not' hedge (fuzzylite's Not), which rule text reads as a negation
+    fj.Rule(
+        (("u", "mid", False), ("w", "neg", False)),
+        (("p", "low"), ("q", "zero")),
+        hedges=(("not", "very"), ("not",)),
+        consequent_hedges=((), ("not",)),
+    ),
+)
+ACTIVATIONS = (
+    fj.activation.Activation("general"),
+    fj.activation.Activation("proportional"),
+    fj.activation.Activation("threshold", threshold=0.3, comparison=">"),
+    fj.activation.Activation("first", rules=2, threshold=0.1),
+    fj.activation.Activation("last", rules=3),
+    fj.activation.Activation("highest", rules=2),
+    fj.activation.Activation("lowest", rules=3),
+    fj.activation.Activation("threshold", threshold=0.5, comparison="<="),
+    fj.activation.Activation("general"),
+)
+
+
+def _fuzzylite_cases():
+    """fuzzylite's operators: every t-norm as AND and as implication, every s-norm
+    as OR and as aggregation, with hedges on clauses and conclusions and every
+    activation method, Mamdani and Sugeno."""
+    tnorms, snorms = list(fj.norms.TNORMS), list(fj.norms.SNORMS)
+    base = mixed_system()
+    cases = {}
+    for k, s_name in enumerate(snorms):
+        ops = dict(
+            and_method=tnorms[k % len(tnorms)],
+            or_method=s_name,
+            implication=tnorms[(k + 3) % len(tnorms)],
+            aggregation=snorms[(k + 4) % len(snorms)],
+            defuzzifier=DEFUZZIFIERS[k % len(DEFUZZIFIERS)],
+            activation=ACTIVATIONS[k],
+        )
+        cases[f"norms{k}"] = fj.FuzzySystem(
+            base.inputs, base.outputs, HEDGED_RULES, **ops
+        )
+    sugeno, _ = random_system(np.random.default_rng(7), kind="sugeno")
+    for k, (t_name, s_name) in enumerate(zip(tnorms, snorms[2:], strict=False)):
+        cases[f"sugeno-norms{k}"] = dataclasses.replace(
+            sugeno,
+            and_method=t_name,
+            or_method=s_name,
+            activation=ACTIVATIONS[(k + 1) % len(ACTIVATIONS)],
+        )
+    return cases
+
+
+SYSTEMS = {**_systems(), **_fuzzylite_cases()}
 NAMES = ["paper", "paper-default", *SYSTEMS]
 # Built and run as C++ too (the others are compiled as C++ without running).
 CXX_NAMES = ["paper", "mixed-sum", "sugeno1", "fll:mamdani/SimpleDimmer"]
@@ -117,6 +179,9 @@ DOUBLE_NAMES = [
     "oracle1",
     "anfis-sugeno",
     "fll:mamdani/SimpleDimmer",
+    "norms1",
+    "norms4",
+    "sugeno-norms2",
 ]
 
 
@@ -292,20 +357,40 @@ def test_the_cases_cover_every_feature():
         "weighted_sum",
     }
     for attribute, values in (
-        ("and_method", {"min", "product"}),
-        ("or_method", {"max", "probor"}),
-        ("implication", {"min", "product"}),
-        ("aggregation", {"max", "sum", "probor"}),
+        ("and_method", set(fj.norms.TNORMS)),
+        ("or_method", set(fj.norms.SNORMS)),
+        ("implication", set(fj.norms.TNORMS)),
+        ("aggregation", set(fj.norms.SNORMS)),
         ("grid", {"endpoints", "midpoints"}),
         ("kind", {"mamdani", "sugeno"}),
     ):
         assert {getattr(s, attribute) for s in systems} >= values, attribute
+    assert {s.activation.method for s in systems} >= set(fj.activation.METHODS)
+    hedges = {h for s in systems for r in s.rules for c in r.hedges for h in c}
+    assert hedges >= set(fj.hedges.HEDGES)
+    assert any(r.consequent_hedges for s in systems for r in s.rules)
     tables = [s.tables for s in systems]
     assert any(t.negated.any() for t in tables)
     assert any(t.is_or.any() for t in tables)
     assert any((t.antecedent < 0).any() for t in tables)
     assert any(s.defaults is not None for s in systems)
     assert len([n for n in NAMES if n.startswith("fll:")]) > 20
+
+
+def _selected_alike(system, params, driver, index, x):
+    """The rows where an activation that selects rules (threshold, first, last,
+    highest, lowest) keeps the same rules from the C strengths as from fuzzyjax's.
+    Elsewhere a rounding difference in a near tie decides which rules fire, and
+    the outputs may differ by a whole rule: those rows (at most 1 %) are left out."""
+    if system.activation.method in ("general", "proportional"):
+        return np.ones(len(x), bool)
+    s_c = driver.run(index, x, firing=True)
+    s_ref = np.asarray(fj.firing_strengths(system, params, x))
+    kept_c = np.asarray(fj.activation.activate(system.activation, s_c)) > 0
+    kept_ref = np.asarray(fj.activation.activate(system.activation, s_ref)) > 0
+    alike = (kept_c == kept_ref).all(axis=-1)
+    assert alike.mean() >= 0.99, f"{(~alike).sum()} rows select other rules"
+    return alike
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -317,12 +402,13 @@ def test_float_export_equals_evaluate(name, float_drivers):
             continue
         y_c = driver.run(subset.index(name), x)
         assert np.isfinite(y_c).all(), compiler
+        rows = _selected_alike(system, params, driver, subset.index(name), x)
         _compare(
             system,
             params,
-            x,
-            y_c,
-            y_ref,
+            x[rows],
+            y_c[rows],
+            y_ref[rows],
             FLOAT_TOLERANCE,
             EPS32,
             f"{name} ({compiler})",
@@ -339,10 +425,14 @@ def test_double_export_equals_float64_evaluate(name, double_drivers):
                 continue
             y_c = driver.run(subset.index(name), x)
             label = f"{name} ({compiler}, double)"
-            _compare(system, params, x, y_c, y_ref, DOUBLE_TOLERANCE, EPS64, label)
+            rows = _selected_alike(system, params, driver, subset.index(name), x)
+            x_, y_c, y_ref_ = x[rows], y_c[rows], y_ref[rows]
+            _compare(system, params, x_, y_c, y_ref_, DOUBLE_TOLERANCE, EPS64, label)
 
 
-@pytest.mark.parametrize("name", ["paper", "mixed-sum", "mamdani2", "sugeno1"])
+@pytest.mark.parametrize(
+    "name", ["paper", "mixed-sum", "mamdani2", "sugeno1", "norms2", "norms6"]
+)
 def test_firing_strengths_equal_fuzzyjax(name, float_drivers):
     system, params = case(name, jnp.float32)
     x = inputs(system, params, seed=7, n=2000)

@@ -91,7 +91,7 @@ def _with(system, **changes):
     [
         (dict(defuzzifier="centre_of_sums"), "'centre_of_sums'"),
         (dict(and_method="einstein"), "and_method 'einstein'"),
-        (dict(aggregation="bounded_sum"), "aggregation 'bounded_sum'"),
+        (dict(aggregation="bounded_max"), "aggregation 'bounded_max'"),
         (dict(grid="gauss_legendre"), "grid 'gauss_legendre'"),
     ],
 )

@@ -41,7 +41,13 @@ def test_norm_matches_fuzzylite(name):
     expected = np.array([theirs.compute(a, b) for a, b in zip(A, B, strict=True)])
     with jax.enable_x64(True):
         ours = np.asarray(NORMS[name](jnp.asarray(A), jnp.asarray(B)))
-    np.testing.assert_allclose(ours, expected, rtol=1e-12, atol=1e-15)
+    # fuzzylite's textbook Hamacher sum cancels near (1, 1): at a = b = 1 - 1e-7 it
+    # gives 1.0000000011, the exact value being 2a / (1 + a) = 0.99999995
+    atol = 2e-9 if name == "hamacher_sum" else 1e-15
+    np.testing.assert_allclose(ours, expected, rtol=1e-12, atol=atol)
+    if name == "hamacher_sum":
+        a = 1.0 - 1e-7
+        np.testing.assert_allclose(ours[A == B][-2], 2 * a / (1 + a), rtol=1e-15)
     # and in float32, on the same points rounded
     a32, b32 = np.float32(A), np.float32(B)
     expected = np.array(
@@ -50,6 +56,24 @@ def test_norm_matches_fuzzylite(name):
     ours32 = np.asarray(NORMS[name](jnp.asarray(a32), jnp.asarray(b32)))
     assert np.isfinite(ours32).all()
     np.testing.assert_allclose(ours32, expected, atol=2e-6)
+
+
+@pytest.mark.parametrize("name", sorted(NORMS))
+def test_norm_stays_a_degree_next_to_one_in_float32(name):
+    """Degrees a few ulps below 1 (where a textbook quotient cancels): every norm
+    but the unbounded sum stays in [0, 1] and near fuzzylite's value in double."""
+    near = np.float32(1.0) - np.arange(12, dtype=np.float32) * np.float32(2.0**-24)
+    a32 = np.concatenate([np.repeat(near, len(near)), near, np.zeros_like(near)])
+    b32 = np.concatenate([np.tile(near, len(near)), np.zeros_like(near), near])
+    ours = np.asarray(NORMS[name](jnp.asarray(a32), jnp.asarray(b32)), np.float64)
+    theirs = FUZZYLITE[name]()
+    expected = [
+        theirs.compute(float(a), float(b)) for a, b in zip(a32, b32, strict=True)
+    ]
+    if name != "sum":
+        assert ((ours >= 0.0) & (ours <= 1.0)).all(), ours.max()
+    if not name.startswith(("drastic", "nilpotent")):  # steps: rounding decides
+        np.testing.assert_allclose(ours, expected, atol=1e-6)
 
 
 @pytest.mark.parametrize("name", sorted(NORMS))
@@ -327,14 +351,11 @@ def test_engine_outputs_and_gradients_are_finite_for_inf_inputs():
     assert np.isfinite(np.asarray(g_x)).all()
 
 
-def test_c_export_refuses_what_it_cannot_write():
+def test_c_export_writes_every_norm():
+    # (tests/test_io_c.py compiles and runs every norm against fj.evaluate)
     system = engine_system("einstein_product", "max")
-    with pytest.raises(ValueError, match="einstein_product"):
-        dumps_c(system, system.init_params())
+    assert "fj_t_einstein_product(" in dumps_c(system, system.init_params()).source
     system = engine_system("min", "hamacher_sum")
-    with pytest.raises(ValueError, match="hamacher_sum"):
-        dumps_c(system, system.init_params())
-    # Discrete terms are written (tests/test_io_c.py compiles and runs them in
-    # mamdani/AllTerms against fj.evaluate)
+    assert "fj_s_hamacher_sum(" in dumps_c(system, system.init_params()).source
     system = engine_system("min", "max")
-    assert dumps_c(system, system.init_params()).source
+    assert "fj_t_" not in dumps_c(system, system.init_params()).source

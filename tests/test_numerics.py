@@ -142,8 +142,15 @@ def test_a_nan_degree_never_counts_as_firing():
 @pytest.mark.parametrize("universe", [(-1e300, 1e300), (1e39, 2e39)])
 def test_universes_are_checked_against_the_evaluation_dtype(universe):
     system = mamdani(universe)
+    # parameters that do not fit float32 are refused where they are cast
+    with pytest.raises(ValueError, match=r"output 'y' term '\w+': .* float32"):
+        system.init_params(jnp.float32)
+    # and the universe where the system is evaluated, whatever the parameters
+    with jax.enable_x64(True):
+        shapes = system.init_params(jnp.float64)
+    zeros = jax.tree.map(lambda a: np.zeros(np.shape(a), np.float32), shapes)
     with pytest.raises(ValueError, match=r"output 'y': universe .* float32"):
-        fj.evaluate(system, system.init_params(), jnp.ones((2, 1), jnp.float32))
+        fj.evaluate(system, zeros, jnp.ones((2, 1), jnp.float32))
     with jax.enable_x64(True):
         y = fj.evaluate(system, system.init_params(jnp.float64), jnp.ones((2, 1)))
         assert y.dtype == jnp.float64 and np.isfinite(np.asarray(y)).all()

@@ -298,7 +298,11 @@ def _close(system, a, b, label):
     scale = np.maximum(
         scale, np.abs(np.asarray([v.universe for v in system.outputs])).max(-1)
     )
-    error = np.abs(np.asarray(a, np.float64) - np.asarray(b, np.float64)) / scale
+    a, b = np.asarray(a, np.float64), np.asarray(b, np.float64)
+    # a Sugeno output far off its universe (a linear consequent of a huge input)
+    # carries the rounding of its own magnitude
+    scale = np.maximum(scale, np.maximum(np.abs(a), np.abs(b)))
+    error = np.abs(a - b) / scale
     assert (error <= 1e-4).all(), (label, a, b)
 
 

@@ -10,8 +10,10 @@ from __future__ import annotations
 import numpy as np
 
 from .. import firing, log_firing
+from ..inference import linear_input_bound
 from . import _c_names as names
 from ._c_log_firing import LogFiringWriter
+from ._c_norms import activation_lines
 from ._c_outputs import OutputWriter, values
 from ._c_terms import CType, TermWriter, helper_code
 
@@ -110,7 +112,8 @@ class Writer(OutputWriter, LogFiringWriter):
                 f"    /* {names.comment(v.name)} */",
                 f"    {T} mu{i}[{len(v.terms)}];",
             ]
-            if every_missing or tables.negated[:, i].any():
+            hedged_here = any(j == i for _, j in firing.clause_keys(s)[0])
+            if every_missing or tables.negated[:, i].any() or hedged_here:
                 lines.append(f"    const int missing{i} = in[{i}] != in[{i}];")
             lines += [
                 "    {",
@@ -132,6 +135,7 @@ class Writer(OutputWriter, LogFiringWriter):
         s, tables = self.s, self.s.tables
         lines = self._fuzzify()
         weights = np.clip(np.asarray(self.p.rule_weights, self.t.np), 0, 1)
+        hedged = firing.clause_keys(s)[0]
         for r, rule in enumerate(s.rules):
             lines.append(f"    /* {r + 1}. {names.comment(rule)} */")
             clauses = []
@@ -139,6 +143,9 @@ class Writer(OutputWriter, LogFiringWriter):
                 if k < 0:
                     continue
                 m = f"mu{i}[{k}]"
+                if (r, i) in hedged:  # a NaN input matches nothing, hedged or not
+                    m = self.hedged(hedged[r, i][1], m)
+                    m = f"(missing{i} ? {self.lit(0)} : {m})"
                 if tables.negated[r, i]:
                     m = f"(missing{i} ? {self.lit(0)} : {self.lit(1)} - {m})"
                 clauses.append(m)
@@ -151,12 +158,27 @@ class Writer(OutputWriter, LogFiringWriter):
 
     def _connect(self, is_or: bool) -> str:
         if is_or:
-            return (
-                "s > m ? s : m"
-                if self.s.or_method == "max"
-                else "fj_flush(s + m - fj_flush(s * m))"
-            )
-        return "s < m ? s : m" if self.s.and_method == "min" else "fj_flush(s * m)"
+            if self.s.or_method == "max":
+                return "s > m ? s : m"
+            if self.s.or_method == "probor":
+                return "fj_flush(s + m - fj_flush(s * m))"
+            return self.norm("s", self.s.or_method, "s", "m")
+        if self.s.and_method == "min":
+            return "s < m ? s : m"
+        if self.s.and_method == "product":
+            return "fj_flush(s * m)"
+        return self.norm("t", self.s.and_method, "s", "m")
+
+    def norm(self, kind: str, name: str, a: str, b: str) -> str:
+        """The call of t-norm (``kind`` "t") or s-norm ("s") ``name`` on ``a, b``."""
+        return f"{self.terms.use(f'{kind}_{name}')}({a}, {b})"
+
+    def hedged(self, hedges, degree: str) -> str:
+        """``degree`` qualified by ``hedges`` (outermost first), as
+        ``fuzzyjax.hedges.apply``."""
+        for h in reversed(hedges):
+            degree = f"{self.terms.use(f'h_{h}')}({degree})"
+        return degree
 
     def firing_function(self) -> str:
         P, T = self.prefix, self.t.name
@@ -194,9 +216,9 @@ class Writer(OutputWriter, LogFiringWriter):
         )
         if linear:
             n = len(s.inputs)
-            big = self.lit(np.finfo(self.t.np).max)
+            big = self.lit(linear_input_bound(self.t.np))
             lines += [
-                f"    {T} xs[{n}]; /* the inputs, NaN as 0, clamped to finite */",
+                f"    {T} xs[{n}]; /* the inputs, NaN as 0, saturated at {big} */",
                 "    int i;",
             ]
             lines += [
@@ -206,6 +228,7 @@ class Writer(OutputWriter, LogFiringWriter):
                 "    }",
             ]
         lines.append(f"    {P}_firing_strengths(in, strength);")
+        lines += activation_lines(s.activation, s.n_rules, self.t)
         if log_firing.applies(s):
             lines.append(f"    {P}_log_strengths(in, strength, logs, fired);")
         for o, v in enumerate(s.outputs):

@@ -43,11 +43,16 @@ class OutputWriter:
         from the rules' values in the array ``source``."""
         plan = firing.items(self.s, o)
         lines = [f"        {self.t.name} act[{len(plan)}];"] if declare else []
+        concluded = firing.clause_keys(self.s)[1][o]  # the consequents' hedges
+
+        def value(r):
+            v = f"{source}[{r}]"
+            return self.hedged(concluded[r], v) if r in concluded else v
+
         for p, (_, rules) in enumerate(plan):
-            a = f"{source}[{rules[0]}]"
-            lines.append(f"        act[{p}] = {a};")
+            lines.append(f"        act[{p}] = {value(rules[0])};")
             for r in rules[1:]:
-                b = f"{source}[{r}]"
+                b = value(r)
                 expr = (
                     f"act[{p}] > {b} ? act[{p}] : {b}"
                     if self.s.aggregation == "max"
@@ -122,15 +127,18 @@ class OutputWriter:
             "            }",
             "            for (g = first[k]; g <= last[k]; ++g) {",
         ]
-        implied = (
-            "a < mu[g] ? a : mu[g]" if s.implication == "min" else "fj_flush(a * mu[g])"
-        )
+        implied = {
+            "min": "a < mu[g] ? a : mu[g]",
+            "product": "fj_flush(a * mu[g])",
+        }.get(s.implication) or self.norm("t", s.implication, "a", "mu[g]")
         lines.append(f"                const {T} v = {implied};")
+        # (every s-norm has 0 as its neutral element: starting from 0 and skipping
+        # what adds 0 gives what fuzzyjax's aggregation from the first set gives)
         combine = {
             "max": "agg[g] > v ? agg[g] : v",
             "sum": "agg[g] + v",
             "probor": "fj_flush(agg[g] + v - fj_flush(agg[g] * v))",
-        }[s.aggregation]
+        }.get(s.aggregation) or self.norm("s", s.aggregation, "agg[g]", "v")
         lines += [f"                agg[g] = {combine};", "            }", "        }"]
         lines += self._defuzzify(o, G)
         return lines

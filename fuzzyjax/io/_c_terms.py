@@ -17,6 +17,7 @@ import re
 import numpy as np
 
 from ..membership import _GAUSSIAN_REACH, _MAX_BELL_POWER, MAX_EXPONENT
+from . import _c_norms
 
 # Helper functions of the generated code, emitted only when used. ``T`` and ``L(v)``
 # are replaced by the C type and by the literal of ``v`` in that type; ``EXP``,
@@ -104,6 +105,10 @@ HELPERS = {
 LIBM = {"gauss": "EXP", "bell": "LOG", "sigmoid": "EXP"}
 # Helpers that call other helpers.
 NEEDS = {"gauss": ("abs",)}
+# fuzzylite's norms and hedges (after the helpers they call)
+HELPERS.update(_c_norms.HELPERS)
+LIBM.update(_c_norms.LIBM)
+NEEDS.update(_c_norms.NEEDS)
 
 
 class CType:
@@ -143,8 +148,11 @@ class CType:
         code = code.replace("REACH", repr(_GAUSSIAN_REACH))
         code = code.replace("TMAX", "FLT_MAX" if self.name == "float" else "DBL_MAX")
         code = code.replace("TMIN", "FLT_MIN" if self.name == "float" else "DBL_MIN")
+        code = code.replace("RTINY", self.literal(float(np.finfo(self.np).tiny) ** 0.5))
         code = re.sub(
-            r"\b(EXP|LOG|COS)\(", lambda m: self.function(m[1].lower()) + "(", code
+            r"\b(EXP|LOG|COS|SQRT)\(",
+            lambda m: self.function(m[1].lower()) + "(",
+            code,
         )
         code = re.sub(r"\bL\(([-+0-9.e]+)\)", lambda m: self.literal(float(m[1])), code)
         return re.sub(r"\bT\b", self.name, code)
@@ -159,11 +167,17 @@ class TermWriter:
         self.libm: set[str] = set()
 
     def _use(self, helper: str) -> str:
-        self.helpers.add(helper)
-        self.helpers.update(NEEDS.get(helper, ()))
-        if helper in LIBM:
-            self.libm.add(LIBM[helper])
+        """The C name of ``helper``, recorded with the helpers and C library
+        functions it calls."""
+        if helper not in self.helpers:
+            self.helpers.add(helper)
+            for needed in NEEDS.get(helper, ()):
+                self._use(needed)
+            if helper in LIBM:
+                self.libm.add(LIBM[helper])
         return f"fj_{helper}"
+
+    use = _use
 
     def _exp(self) -> str:
         self.libm.add("EXP")

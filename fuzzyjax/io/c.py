@@ -10,7 +10,8 @@ with ``NAME_IN_<input>`` / ``NAME_OUT_<output>`` for the order of ``in`` and ``o
 and the universes (and units, when given) in comments. The code has no dynamic
 memory and no writable globals (it is reentrant), calls the C library only for what
 the shapes need (``exp`` for Gaussian, bell, sigmoid and spike sets, ``log`` for
-bells, ``cos`` for cosines), compiles cleanly with ``-Wall -Wextra -Werror -std=c99
+bells, ``cos`` for cosines, ``sqrt`` for the ``somewhat`` and ``seldom`` hedges),
+compiles cleanly with ``-Wall -Wextra -Werror -std=c99
 -pedantic`` and can be included from C++. ``dtype="double"`` writes ``double``
 instead of ``float``.
 
@@ -20,9 +21,10 @@ output sets sampled on fuzzyjax's grid, inputs off the universe evaluated as the
 where its total is below the type's smallest normal number, the centroid relative to
 the grid and clamped to it, overflowing Sugeno consequents at the largest finite
 value. A NaN input has degree 0 in every term, and so does its negation (``not``
-gives 0, not 1): a rule that ANDs it does not fire, and with OR (``max`` or
-``probor``, whose neutral element is 0) its other clauses decide, as in
-``fj.evaluate``; the header says so too. Names that are not C
+gives 0, not 1, and so does any hedge of it): a rule that ANDs it does not fire,
+and with OR (every s-norm has 0 as its neutral element) its other clauses decide,
+as in ``fj.evaluate``; the header says so too. fuzzylite's norms, hedges and
+activation methods are written by ``_c_norms``. Names that are not C
 identifiers are mangled as ``fuzzyjax.io._c_names`` describes. A system with a
 feature this module does not know (a membership shape, operator, defuzzifier or
 setting) is refused with a ``ValueError`` naming it, and nothing is written.
@@ -42,6 +44,7 @@ import jax
 import numpy as np
 
 from ..inference import check_universes
+from ..norms import SNORMS, TNORMS
 from ..rules import Rule
 from ..system import FuzzySystem, Params
 from ..variable import Term, Variable
@@ -53,10 +56,10 @@ from ._c_terms import CType
 # What this exporter knows; anything else is refused.
 KNOWN = {
     "kind": ("mamdani", "sugeno"),
-    "and_method": ("min", "product"),
-    "or_method": ("max", "probor"),
-    "implication": ("min", "product"),
-    "aggregation": ("max", "sum", "probor"),
+    "and_method": tuple(TNORMS),
+    "or_method": tuple(SNORMS),
+    "implication": tuple(TNORMS),
+    "aggregation": tuple(SNORMS),
     "grid": ("endpoints", "midpoints"),
 }
 DEFUZZIFIERS = {
@@ -109,10 +112,18 @@ FIELDS = {
         "grid",
         "defaults",
         "name",
+        "activation",
     },
     Variable: {"name", "universe", "terms", "unit"},
     Term: {"name", "shape", "parameters", "label"},
-    Rule: {"antecedent", "consequent", "connective", "weight"},
+    Rule: {
+        "antecedent",
+        "consequent",
+        "connective",
+        "weight",
+        "hedges",
+        "consequent_hedges",
+    },
 }
 
 
