@@ -114,9 +114,9 @@ HEDGED_RULES = (
     "if v is step or w is not neg then q is neg",
     # the 'not' hedge (fuzzylite's Not), which rule text reads as a negation
     fj.Rule(
-        (("u", "mid", False), ("w", "neg", False)),
+        (("u", "mid", False), ("w", "neg", False), ("v", "step", False)),
         (("p", "low"), ("q", "zero")),
-        hedges=(("not", "very"), ("not",)),
+        hedges=(("not", "very"), ("not",), ("any",)),
         consequent_hedges=((), ("not",)),
     ),
 )

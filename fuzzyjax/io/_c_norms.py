@@ -117,6 +117,11 @@ HELPERS = {
 {
     return L(1) - d;
 }""",
+    "h_any": """static T fj_h_any(T d)
+{
+    (void)d;
+    return L(1);
+}""",
 }
 # Helpers that call other helpers (fj_flush, defined in ``_c_terms``, for all).
 NEEDS = {name: ("flush",) for name in HELPERS}
