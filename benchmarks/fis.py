@@ -7,9 +7,11 @@ the same run a straightforward JAX implementation
 (``jax.vmap`` of the textbook formula: every rule's clipped set on the grid, max,
 centroid) and scikit-fuzzy, simpful and pyfuzzylite on a batch they can finish. Prints
 the ratios and writes everything as JSON. Also the loading time of large .fis files
-(``benchmarks/loading.py``: 40,000 membership functions, 10,000 inputs).
+(``benchmarks/loading.py``: 40,000 membership functions, 10,000 inputs), and with
+``--large`` the compile time and inputs/s of large rule bases
+(``benchmarks/large_rules.py``: 2,401 and 10^4 rules).
 
-    python benchmarks/fis.py [--quick] [--out benchmarks/fis.json]
+    python benchmarks/fis.py [--quick] [--large] [--out benchmarks/fis.json]
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 
+import large_rules  # noqa: E402
 import loading  # noqa: E402
 import peers  # noqa: E402
 
@@ -175,6 +178,12 @@ def main(argv=None):
     )
     parser.add_argument("--out", default=str(Path(__file__).with_name("fis.json")))
     parser.add_argument("--peer-inputs", type=int, default=None)
+    parser.add_argument(
+        "--large",
+        action="store_true",
+        help="also large rule bases (benchmarks/large_rules.py): compile time and "
+        "inputs/s",
+    )
     args = parser.parse_args(argv)
     batches = [10**3, 10**4, 10**5] if args.quick else [10**3, 10**4, 10**5, 10**6]
     repeats = 3 if args.quick else 5
@@ -246,6 +255,10 @@ def main(argv=None):
         "ratios": ratios,
         "loading": loading.bench(*((4000, 1000) if args.quick else (40_000, 10_000))),
     }
+    if args.large:
+        sizes = large_rules.QUICK_SIZES if args.quick else large_rules.SIZES
+        kinds = large_rules.QUICK_KINDS if args.quick else large_rules.KINDS
+        result["large_rule_bases"] = large_rules.bench(sizes, kinds=kinds)
     Path(args.out).write_text(json.dumps(result, indent=2))
     print(f"written {args.out}")
     return result
