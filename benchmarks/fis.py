@@ -9,7 +9,8 @@ centroid) and scikit-fuzzy, simpful and pyfuzzylite on a batch they can finish. 
 the ratios and writes everything as JSON. Also the loading time of large .fis files
 (``benchmarks/loading.py``: 40,000 membership functions, 10,000 inputs), and with
 ``--large`` the compile time and inputs/s of large rule bases
-(``benchmarks/large_rules.py``: 2,401 and 10^4 rules).
+(``benchmarks/large_rules.py``: 2,401 and 10^4 rules; ``benchmarks/large.py``:
+random systems of 20 inputs and 10^3 / 10^4 rules, each formulation named).
 
     python benchmarks/fis.py [--quick] [--large] [--out benchmarks/fis.json]
 """
@@ -30,6 +31,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 
+import large as large_systems  # noqa: E402
 import large_rules  # noqa: E402
 import loading  # noqa: E402
 import peers  # noqa: E402
@@ -259,6 +261,8 @@ def main(argv=None):
         sizes = large_rules.QUICK_SIZES if args.quick else large_rules.SIZES
         kinds = large_rules.QUICK_KINDS if args.quick else large_rules.KINDS
         result["large_rule_bases"] = large_rules.bench(sizes, kinds=kinds)
+        print("\nlarge rule bases, 20 inputs, float32:")
+        result["large"] = large_systems.bench(repeats=2 if args.quick else 3)
     Path(args.out).write_text(json.dumps(result, indent=2))
     print(f"written {args.out}")
     return result

@@ -20,7 +20,9 @@ output is the default.
 For Mamdani systems with ``max`` aggregation (any implication) or ``sum`` aggregation
 with ``product`` implication, the firing strengths are first aggregated per consequent
 set, which is exact and replaces the rules by the (usually far fewer) output terms
-before anything touches the output grid. Large batches run in chunks that stay in
+before anything touches the output grid; with ``min`` implication and another
+aggregation, large rule bases aggregate from sorted activations
+(``fuzzyjax.aggregation``). Large batches run in chunks that stay in
 cache.
 
 NaN inputs: a NaN input matches no term, not even a negated one, so rules that test it
@@ -37,7 +39,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from . import closed_form, firing, gathered, log_firing
+from . import aggregation, closed_form, firing, gathered, log_firing
 from . import defuzzify as dz
 from . import operators as op
 from .expression_ops import evaluate as evaluate_expression
@@ -129,6 +131,9 @@ def _aggregated_set(system: FuzzySystem, params: Params, activation, o: int, z):
         return jnp.zeros((activation.shape[0], z.shape[0]), z.dtype)
     var = system.outputs[o]
     degrees, order = firing.sample_terms(var, params.outputs[var.name], z)  # (G, J)
+    if aggregation.applies(system, o):  # (cost independent of the rule count)
+        by_term = degrees.T[np.argsort(order)]  # (J, G)
+        return aggregation.aggregate(system, o, activation, by_term)
     sets = degrees.T[np.array([order.index(k) for k, _ in plan])]  # (n_items, G)
     return aggregate_sets(system, activation, sets)
 

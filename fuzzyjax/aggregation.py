@@ -1,0 +1,136 @@
+"""Aggregation of min-implied sets for large rule bases (Section 3.2), at a cost that
+does not grow as rules x grid points.
+
+With ``min`` implication, rule ``r`` concluding set ``k`` contributes
+``min(a_r, mu_k(z))`` at grid point ``z``. Where the aggregation is an s-norm with an
+additive generator ``g`` (``S(a, b) = g^-1(g(a) + g(b))``), the aggregated set is
+``g^-1(sum_k sum_{r in k} g(min(a_r, mu_k(z))))``, and for one set ``k``
+
+    sum_{r in k} g(min(a_r, m)) = sum_{a_r < m} g(a_r) + #{a_r >= m} g(m),
+
+a prefix sum of ``g`` over the sorted activations read at ``searchsorted(m)``: one sort
+of each set's activations per row, then per grid point a binary search. Generators:
+``sum`` and ``bounded_sum`` / ``normalized_sum`` (``g(v) = v``, the latter two clipped
+to 1: exact on degrees >= 0), ``probor`` (``-log(1 - v)``), ``einstein_sum``
+(``atanh v``), ``hamacher_sum`` (``v / (1 - v)``); the last three are infinite at 1,
+where the aggregated set is 1. ``drastic_sum`` and ``nilpotent_maximum`` are read from
+each set's largest activations: the former is 1 where two implied sets are nonzero,
+else their maximum; the latter 1 where the two largest sum to 1 or more, else the
+largest. (``max`` aggregation never gets here: its rules are combined per set before
+implication, ``firing.preaggregates``.) The values are those of the rule-by-rule fold
+to rounding; other implications are folded rule by rule.
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from .firing import items
+from .system import FuzzySystem
+
+
+def _identity(v):
+    return v
+
+
+def _hamacher(v):
+    return v / (1.0 - v)
+
+
+# s-norm: (g, g^-1, whether g(1) is infinite)
+GENERATORS = {
+    "sum": (_identity, _identity, False),
+    "bounded_sum": (_identity, lambda s: jnp.minimum(s, 1.0), False),
+    "normalized_sum": (_identity, lambda s: jnp.minimum(s, 1.0), False),
+    "probor": (lambda v: -jnp.log1p(-v), lambda s: -jnp.expm1(-s), True),
+    "einstein_sum": (jnp.arctanh, jnp.tanh, True),
+    "hamacher_sum": (_hamacher, lambda s: s / (1.0 + s), True),
+}
+BY_LARGEST = ("drastic_sum", "nilpotent_maximum")
+# From this many items of an output on, its implied sets are aggregated here.
+LARGE = 64
+
+
+def sorted_applies(system: FuzzySystem) -> bool:
+    """Whether a Mamdani system's implied sets can be aggregated here."""
+    return (
+        system.kind == "mamdani"
+        and system.implication == "min"
+        and (system.aggregation in GENERATORS or system.aggregation in BY_LARGEST)
+    )
+
+
+def applies(system: FuzzySystem, o: int) -> bool:
+    """Whether output ``o``'s set is aggregated here rather than rule by rule."""
+    return sorted_applies(system) and len(items(system, o)) >= LARGE
+
+
+def _by_set(system: FuzzySystem, o: int):
+    """Static: per concluded term ``k``, the item columns concluding it."""
+    columns: dict[int, list[int]] = {}
+    for p, (k, _) in enumerate(items(system, o)):
+        columns.setdefault(k, []).append(p)
+    return tuple((k, np.array(c)) for k, c in columns.items())
+
+
+def _generated(system, activation, sets, by_set):
+    g, inverse, infinite = GENERATORS[system.aggregation]
+    total = saturated = None
+    for k, columns in by_set:
+        s = jnp.sort(activation[:, columns], axis=1)  # (B, n_k)
+        m = sets[k]  # (G,)
+        if infinite:  # (double where: g(1) is infinite)
+            ok = s < 1.0
+            gs = jnp.where(ok, g(jnp.where(ok, s, 0.0)), 0.0)
+            full = m >= 1.0
+            gm = jnp.where(full, 0.0, g(jnp.where(full, 0.0, m)))
+        else:
+            gs, gm = g(s), g(m)
+        prefix = jnp.concatenate([jnp.zeros_like(s[:, :1]), jnp.cumsum(gs, 1)], 1)
+        below = jax.vmap(lambda row, m=m: jnp.searchsorted(row, m, side="left"))(s)
+        rest = (len(columns) - below).astype(s.dtype)  # (B, G): a_r >= m
+        part = jnp.take_along_axis(prefix, below, axis=1) + rest * gm[None, :]
+        total = part if total is None else total + part
+        if infinite:
+            hit = full[None, :] & (rest > 0)
+            saturated = hit if saturated is None else saturated | hit
+    out = inverse(total)
+    return jnp.where(saturated, 1.0, out) if infinite else out
+
+
+def _largest(system, activation, sets, by_set):
+    implied = []
+    counts = []
+    for k, columns in by_set:
+        a = activation[:, columns]
+        m = sets[k][None, None, :]
+        top = jax.lax.top_k(a, min(2, len(columns)))[0][:, :, None]  # (B, 1|2, 1)
+        implied.append(jnp.where(top < m, top, m))  # (B, 1|2, G)
+        fired = jnp.sum(a > 0, axis=1).astype(a.dtype)  # (B,)
+        counts.append(fired[:, None] * (sets[k] > 0).astype(a.dtype)[None, :])
+    implied = jnp.concatenate(implied, axis=1)  # (B, <= 2K, G)
+    if implied.shape[1] == 1:
+        return implied[:, 0]
+    first, second = jax.lax.top_k(jnp.moveaxis(implied, 1, -1), 2)[0].transpose(2, 0, 1)
+    if system.aggregation == "drastic_sum":
+        return jnp.where(sum(counts) >= 2, 1.0, first)
+    return jnp.where(first + second >= 1.0, 1.0, first)
+
+
+def aggregate(system: FuzzySystem, o: int, activation, sets):
+    """Output ``o``'s min-implied, aggregated set on the grid, shape ``(B, G)``.
+
+    Args:
+        activation: the item activations (``firing.items``), shape ``(B, n_items)``,
+            clipped to [0, 1].
+        sets: every term of the output sampled on the grid, in term order, ``(J, G)``,
+            clipped to [0, 1] (exact where the activations are at most 1).
+    """
+    activation = jnp.clip(activation, 0.0, 1.0)
+    sets = jnp.clip(sets, 0.0, 1.0)
+    by_set = _by_set(system, o)
+    if system.aggregation in GENERATORS:
+        return _generated(system, activation, sets, by_set)
+    return _largest(system, activation, sets, by_set)
