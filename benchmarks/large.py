@@ -8,6 +8,7 @@ constant and linear consequents; float32, batches of 10^3 and 10^4 rows. Prints 
 returns which formulation each system took.
 
     python benchmarks/large.py [--rules 1000 10000] [--batches 1000 10000]
+        [--cases 'sugeno linear' ...]
 """
 
 from __future__ import annotations
@@ -93,8 +94,8 @@ def formulation(system) -> str:
         return f"{fire}, weighted average"
     if firing.preaggregates(system):
         agg = "pre-aggregated per consequent set"
-    elif aggregation.sorted_applies(system):
-        agg = "sorted activations per consequent set"
+    elif aggregation.covers(system):
+        agg = "binned activations per consequent set"
     else:
         agg = "rule by rule on the grid"
     return f"{fire}, {agg}"
@@ -109,10 +110,13 @@ def best_of(fn, repeats):
     return min(times)
 
 
-def bench(rule_counts=(10**3, 10**4), batches=(10**3, 10**4), repeats=3) -> list:
+def bench(
+    rule_counts=(10**3, 10**4), batches=(10**3, 10**4), repeats=3, cases=tuple(CASES)
+) -> list:
     """One row per (case, rule count, batch): compile seconds, inputs/s."""
     rows = []
-    for name, (kind, consequent, operators) in CASES.items():
+    for name in cases:
+        kind, consequent, operators = CASES[name]
         for n_rules in rule_counts:
             start = time.perf_counter()
             system = random_system(n_rules, kind, consequent, **operators)
@@ -156,8 +160,9 @@ def main(argv=None):
     parser.add_argument("--rules", type=int, nargs="+", default=[10**3, 10**4])
     parser.add_argument("--batches", type=int, nargs="+", default=[10**3, 10**4])
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--cases", nargs="+", default=list(CASES), choices=CASES)
     args = parser.parse_args(argv)
-    return bench(tuple(args.rules), tuple(args.batches), args.repeats)
+    return bench(tuple(args.rules), tuple(args.batches), args.repeats, args.cases)
 
 
 if __name__ == "__main__":

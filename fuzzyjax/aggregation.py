@@ -8,8 +8,9 @@ additive generator ``g`` (``S(a, b) = g^-1(g(a) + g(b))``), the aggregated set i
 
     sum_{r in k} g(min(a_r, m)) = sum_{a_r < m} g(a_r) + #{a_r >= m} g(m),
 
-a prefix sum of ``g`` over the sorted activations read at ``searchsorted(m)``: one sort
-of each set's activations per row, then per grid point a binary search. Generators:
+a cumulative sum of ``g`` over the activations binned at the sorted grid values
+``mu_k(z)`` (a binary search per rule, a histogram per row): one pass over the rules
+and one over the grid, not their product. Generators:
 ``sum`` and ``bounded_sum`` / ``normalized_sum`` (``g(v) = v``, the latter two clipped
 to 1: exact on degrees >= 0), ``probor`` (``-log(1 - v)``), ``einstein_sum``
 (``atanh v``), ``hamacher_sum`` (``v / (1 - v)``); the last three are infinite at 1,
@@ -53,7 +54,7 @@ BY_LARGEST = ("drastic_sum", "nilpotent_maximum")
 LARGE = 64
 
 
-def sorted_applies(system: FuzzySystem) -> bool:
+def covers(system: FuzzySystem) -> bool:
     """Whether a Mamdani system's implied sets can be aggregated here."""
     return (
         system.kind == "mamdani"
@@ -64,7 +65,7 @@ def sorted_applies(system: FuzzySystem) -> bool:
 
 def applies(system: FuzzySystem, o: int) -> bool:
     """Whether output ``o``'s set is aggregated here rather than rule by rule."""
-    return sorted_applies(system) and len(items(system, o)) >= LARGE
+    return covers(system) and len(items(system, o)) >= LARGE
 
 
 def _by_set(system: FuzzySystem, o: int):
@@ -78,23 +79,35 @@ def _by_set(system: FuzzySystem, o: int):
 def _generated(system, activation, sets, by_set):
     g, inverse, infinite = GENERATORS[system.aggregation]
     total = saturated = None
+    B = activation.shape[0]
     for k, columns in by_set:
-        s = jnp.sort(activation[:, columns], axis=1)  # (B, n_k)
+        a = activation[:, columns]  # (B, n_k)
         m = sets[k]  # (G,)
+        G = m.shape[0]
         if infinite:  # (double where: g(1) is infinite)
-            ok = s < 1.0
-            gs = jnp.where(ok, g(jnp.where(ok, s, 0.0)), 0.0)
+            ok = a < 1.0
+            ga = jnp.where(ok, g(jnp.where(ok, a, 0.0)), 0.0)
             full = m >= 1.0
             gm = jnp.where(full, 0.0, g(jnp.where(full, 0.0, m)))
         else:
-            gs, gm = g(s), g(m)
-        prefix = jnp.concatenate([jnp.zeros_like(s[:, :1]), jnp.cumsum(gs, 1)], 1)
-        below = jax.vmap(lambda row, m=m: jnp.searchsorted(row, m, side="left"))(s)
-        rest = (len(columns) - below).astype(s.dtype)  # (B, G): a_r >= m
-        part = jnp.take_along_axis(prefix, below, axis=1) + rest * gm[None, :]
+            ga, gm = g(a), g(m)
+        # bin j of a rule: how many grid values are <= its activation; a_r < m(z)
+        # exactly for the rules in bins 0 .. rank(z) of the sorted grid values
+        order = jnp.argsort(jax.lax.stop_gradient(m))
+        rank = jnp.argsort(order)  # (G,)
+        bins = jnp.searchsorted(m[order], a, side="right")  # (B, n_k) in [0, G]
+        bins = (bins + (G + 1) * jnp.arange(B)[:, None]).ravel()
+        below = [
+            jnp.cumsum(
+                jax.ops.segment_sum(v.ravel(), bins, B * (G + 1)).reshape(B, G + 1), 1
+            )[:, rank]
+            for v in (ga, jnp.ones_like(a))
+        ]
+        rest = len(columns) - below[1]  # (B, G): a_r >= m
+        part = below[0] + rest * gm[None, :]
         total = part if total is None else total + part
         if infinite:
-            hit = full[None, :] & (rest > 0)
+            hit = full[None, :] & (rest > 0.5)
             saturated = hit if saturated is None else saturated | hit
     out = inverse(total)
     return jnp.where(saturated, 1.0, out) if infinite else out

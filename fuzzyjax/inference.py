@@ -21,7 +21,7 @@ For Mamdani systems with ``max`` aggregation (any implication) or ``sum`` aggreg
 with ``product`` implication, the firing strengths are first aggregated per consequent
 set, which is exact and replaces the rules by the (usually far fewer) output terms
 before anything touches the output grid; with ``min`` implication and another
-aggregation, large rule bases aggregate from sorted activations
+aggregation, large rule bases aggregate from binned activations
 (``fuzzyjax.aggregation``). Large batches run in chunks that stay in
 cache.
 

@@ -1,4 +1,4 @@
-"""Min-implied sets aggregated from sorted activations (fuzzyjax.aggregation) equal
+"""Min-implied sets aggregated from binned activations (fuzzyjax.aggregation) equal
 the rule-by-rule fold (inference.aggregate_sets), for every aggregation it covers,
 on activations and sets with exact zeros, ones and ties, and inside fj.evaluate."""
 
@@ -68,7 +68,7 @@ def python_fold(system, activation, sets):
 
 
 @pytest.mark.parametrize("norm", NORMS)
-def test_sorted_aggregation_equals_the_fold(norm):
+def test_binned_aggregation_equals_the_fold(norm):
     system = random_system(norm)
     assert aggregation.applies(system, 0)
     n = len(firing.items(system, 0))

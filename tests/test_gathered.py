@@ -90,3 +90,21 @@ def test_matrix_form_equals_the_unrolled_one(name):
     assert np.isfinite(y).all()
     g = jax.grad(lambda p: fj.evaluate(system, p, x).sum())(params)
     assert all(np.isfinite(np.asarray(leaf)).all() for leaf in jax.tree.leaves(g))
+
+
+@pytest.mark.parametrize(
+    "and_method, or_method",
+    [("min", "max"), ("product", "probor"), ("einstein_product", "hamacher_sum")],
+)
+def test_gathered_strengths_equal_the_one_hot_products(and_method, or_method):
+    """The gathered clause table (each rule's clauses only) against the one-hot
+    products over every input (firing.rule_strengths), NOT, OR and NaN included."""
+    system = grid_system("mamdani", and_method=and_method, or_method=or_method)
+    params = system.init_params()
+    x = np.random.default_rng(4).uniform(-0.2, 1.2, (32, 3)).astype(np.float32)
+    x[2, 0] = np.nan
+    args = (system, params.inputs, params.rule_weights, jnp.asarray(x))
+    one_hot = np.asarray(jax.jit(firing.rule_strengths, static_argnums=0)(*args))
+    table = np.asarray(jax.jit(gathered.rule_strengths, static_argnums=0)(*args))
+    np.testing.assert_allclose(table, one_hot, rtol=1e-6, atol=1e-7)
+    assert one_hot.max() > 0.3 and (one_hot == 0).any()
