@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from tuning import refine
-from tuning.paper import objectives, stages
+from tuning.paper import objectives
 
 # The same objective and settings as the script's small run, so the compiled
 # refinement is shared with tests/test_tuning_cli.py.
@@ -15,8 +15,22 @@ OBJECTIVE = objectives.paper_objective(
 )
 
 
+# ``refine`` jitted with the objective as a pytree argument (its arrays are leaves)
+_jitted_refine = jax.jit(
+    refine.refine,
+    static_argnames=(
+        "steps",
+        "optimizer",
+        "learning_rate",
+        "clip_norm",
+        "project",
+        "patience",
+    ),
+)
+
+
 def _refine(x0):
-    return stages.refine(
+    return _jitted_refine(
         objectives.with_truncation(OBJECTIVE, 100),
         jnp.asarray(x0, jnp.float32),
         steps=3,
