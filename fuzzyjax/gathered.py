@@ -86,9 +86,10 @@ def clause_columns(system: FuzzySystem, orders: tuple) -> tuple[np.ndarray, tupl
     return columns, negates
 
 
-def rule_strengths(system: FuzzySystem, inputs: dict, weights, x):
-    """Weighted firing strength of every rule, shape ``(B, R)`` (gathered form; the
-    values of ``firing.rule_strengths``)."""
+def side_by_side(system: FuzzySystem, inputs: dict, x):
+    """``(values, columns)``: every input's degrees (and ``1 - d`` where a rule
+    negates it), then a column of ones and one of zeros, shape ``(B, N)``; and the
+    static clause table (``clause_columns``) into them."""
     degrees = _degrees(system, inputs, x)
     columns, negates = clause_columns(system, tuple(order for _, order in degrees))
     blocks = []
@@ -98,7 +99,13 @@ def rule_strengths(system: FuzzySystem, inputs: dict, weights, x):
             blocks.append(jnp.where(jnp.isnan(x[:, i : i + 1]), 0.0, 1.0 - d))
     B = x.shape[0]
     blocks += [jnp.ones((B, 1), x.dtype), jnp.zeros((B, 1), x.dtype)]
-    flat = jnp.concatenate(blocks, axis=1)
+    return jnp.concatenate(blocks, axis=1), columns
+
+
+def rule_strengths(system: FuzzySystem, inputs: dict, weights, x):
+    """Weighted firing strength of every rule, shape ``(B, R)`` (gathered form; the
+    values of ``firing.rule_strengths``)."""
+    flat, columns = side_by_side(system, inputs, x)
     is_or = system.tables.is_or
     strength = None
     for c in range(columns.shape[1]):

@@ -20,8 +20,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .firing import _degrees, clipped_weights, items, preaggregates, rule_strengths
-from .gathered import LARGE, combine
+from .firing import clipped_weights, items, preaggregates
+from .gathered import LARGE, combine, rule_strengths, side_by_side
 from .system import FuzzySystem
 
 
@@ -59,40 +59,24 @@ def _safe_log_bwd(v, cotangent):
 safe_log.defvjp(_safe_log_fwd, _safe_log_bwd)
 
 
-def _clause_columns(system: FuzzySystem, i: int, order) -> np.ndarray:
-    """Static column of each rule's clause on input ``i`` in ``[d, 1 - d, 1]``
-    (``d``: the degrees in ``order``; the last column: no clause, log 0)."""
-    tables, n = system.tables, len(order)
-    row = {k: p for p, k in enumerate(order)}
-    column = np.full(system.n_rules, 2 * n, dtype=np.int32)
-    for r in range(system.n_rules):
-        k = tables.antecedent[r, i]
-        if k >= 0:
-            column[r] = row[k] + (n if tables.negated[r, i] else 0)
-    return column
-
-
 def log_strengths(system: FuzzySystem, inputs: dict, weights, x):
     """``(log strength, fired)`` of every rule, each shape ``(B, R)``.
 
     For AND rules the sum of the logs of the clauses' degrees (``1 - d`` for NOT) and
-    of the weight; for OR rules the log of ``firing.rule_strengths``. ``fired`` is
-    false where a degree (or the weight) is 0 or the rule tests a NaN input; there
-    the log is 0 and means nothing.
+    of the weight, each rule's clauses gathered from ``gathered.side_by_side``; for OR
+    rules the log of ``gathered.rule_strengths``. ``fired`` is false where a degree
+    (or the weight) is 0 or the rule tests a NaN input (whose degrees, negated or
+    not, are 0); there the log is 0 and means nothing.
     """
     tables = system.tables
-    B = x.shape[0]
-    total = jnp.zeros((B, system.n_rules), x.dtype)
-    fired = jnp.ones((B, system.n_rules), bool)
-    for i, (degrees, order) in enumerate(_degrees(system, inputs, x)):
-        values = jnp.concatenate(
-            [degrees, 1.0 - degrees, jnp.ones((B, 1), degrees.dtype)], axis=1
-        )
-        clause = jnp.take(values, jnp.asarray(_clause_columns(system, i, order)), 1)
-        tests = tables.antecedent[:, i] >= 0
-        missing = jnp.isnan(x[:, i : i + 1]) & tests
-        total = total + safe_log(clause)
-        fired = fired & (clause > 0) & ~missing
+    values, columns = side_by_side(system, inputs, x)
+    logs, positive = safe_log(values), values > 0
+    total = fired = None
+    for c in range(columns.shape[1]):
+        column = jnp.asarray(columns[:, c])
+        term, hit = jnp.take(logs, column, axis=1), jnp.take(positive, column, axis=1)
+        total = term if total is None else total + term
+        fired = hit if fired is None else fired & hit
     w = clipped_weights(weights)
     total, fired = total + safe_log(w), fired & (w > 0)
     if tables.is_or.any():
