@@ -85,9 +85,9 @@ def random_system(n_rules, kind, consequent, seed=0, **operators):
 def formulation(system) -> str:
     """Which formulation ``fj.evaluate`` takes for the firing and the output set."""
     if log_firing.applies(system):
-        fire = "log-space matrix firing"
+        fire = "log-space gathered firing"
     elif system.n_rules >= gathered.LARGE:
-        fire = "matrix firing"
+        fire = "gathered firing"
     else:
         fire = "unrolled firing"
     if system.kind == "sugeno":

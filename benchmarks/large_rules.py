@@ -9,7 +9,8 @@ evaluate >= 10^5 inputs per second on 2 cores.
 
 Measured (2 shared cores, under load, float32, batches of 10^4): 2,401 rules and 4
 inputs, Sugeno: compile 2.8 s, 8.7e3 inputs/s; Mamdani min/max: compile 6.1 s,
-1.0e4 inputs/s; Mamdani min/sum: not compiled within 8 minutes. The goal is not
+1.0e4 inputs/s; Mamdani min/sum: not compiled within 8 minutes (before
+fuzzyjax.aggregation; benchmarks/large.py measures it since). The goal is not
 met yet.
 """
 
@@ -78,8 +79,9 @@ def measure(system, batch=10_000, repeats=3):
 
 
 KINDS = (("sugeno", None), ("mamdani", "max"), ("mamdani", "sum"))
-# (Mamdani min implication with sum aggregation is still written out rule by rule
-# on the grid: 2,401 rules did not finish compiling in 8 minutes, under load.)
+# (Mamdani min implication with sum aggregation was written out rule by rule on the
+# grid, and 2,401 rules did not finish compiling in 8 minutes under load; it is now
+# binned per consequent set, fuzzyjax.aggregation.)
 QUICK_KINDS = KINDS[:2]
 
 

@@ -1,5 +1,5 @@
-"""Rule firing for large rule bases (Section 3.2): matrix products and segment
-reductions instead of operations written out rule by rule.
+"""Rule firing for large rule bases (Section 3.2): gathers from a static clause
+table and segment reductions instead of operations written out rule by rule.
 
 ``firing.activations`` writes every rule's clauses out (fast to run, but its program
 grows with the rule count: a 2,401-rule file took minutes to compile). From
@@ -11,7 +11,9 @@ a fold over the table's columns, each a gather of ``(B, R)``, so a rule costs wh
 its clauses cost, not the number of inputs. Per output, one segment reduction
 combines the rules that share a consequent set. The program's size then depends on
 the number of inputs and outputs only, and the values are those of the unrolled form
-(the same operations on the same numbers, in the same order).
+(the same operations on the same numbers, in the same order; the padding is an exact
+neutral element for min, max, product and probor, and one to rounding for the other
+norms).
 """
 
 from __future__ import annotations
