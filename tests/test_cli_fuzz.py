@@ -289,6 +289,7 @@ def _subprocess(module, argv, timeout=600):
     )
 
 
+@pytest.mark.slow  # real runs of both commands: make test-slow
 def test_real_runs_exit_0_or_2(tmp_path):
     rng = np.random.default_rng(13)
     bad = _subprocess("tuning", ["--duration", "0.001", "--out", str(tmp_path)])

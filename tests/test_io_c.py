@@ -45,9 +45,13 @@ EXAMPLES = Path(__file__).parents[2] / "shared/oracles/fuzzylite-examples"
 ALL_SHAPES = MATLAB_SHAPES + FUZZYLITE_ONLY_SHAPES
 DEFUZZIFIERS = fj.defuzzify.MAMDANI_DEFUZZIFIERS
 
-pytestmark = pytest.mark.skipif(
-    not compilers(), reason="no C compiler (gcc, g++, clang, clang++) on this machine"
-)
+pytestmark = [
+    pytest.mark.skipif(
+        not compilers(),
+        reason="no C compiler (gcc, g++, clang, clang++) on this machine",
+    ),
+    pytest.mark.slow,  # compiles every system with every compiler: make test-slow
+]
 
 
 def _examples():

@@ -121,7 +121,7 @@ def test_grid_is_built_in_float64_and_rounded_once():
     np.testing.assert_array_equal(mid, np.float32([0.125, 0.375, 0.625, 0.875]))
 
 
-def test_outputs_of_opposite_signs_cannot_share_fuzzylites_meaning():
+def test_outputs_of_opposite_signs_take_each_its_fuzzylite_meaning():
     two = (
         PLATEAU.format(method="som")
         .replace("NumOutputs=1", "NumOutputs=2")
@@ -133,5 +133,13 @@ def test_outputs_of_opposite_signs_cannot_share_fuzzylites_meaning():
         )
     )
     system, params = fisio.loads(two)
-    with pytest.raises(ValueError, match="opposite signs"):
-        fllio.dumps(system, params)
+    # MATLAB's som (smallest |z|) is fuzzylite's leftmost maximum on [0, 1] and its
+    # rightmost on [-1, 0]: each output is written with its own defuzzifier
+    text = fllio.dumps(system, params)
+    assert "defuzzifier: SmallestOfMaximum 101" in text
+    assert "defuzzifier: LargestOfMaximum 101" in text
+    back = fllio.loads(text)
+    x = jnp.linspace(0.0, 1.0, 11)[:, None]
+    y = fj.evaluate(system, params, x)
+    np.testing.assert_array_equal(fj.evaluate(*back, x), y)
+    assert (np.asarray(y) == np.float32([0.5, -0.2])).all()

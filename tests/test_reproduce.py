@@ -10,6 +10,8 @@ import pytest
 import dynamics as dyn
 from tuning.paper import reproduce
 
+pytestmark = pytest.mark.slow  # end to end, minutes: make test-slow
+
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):

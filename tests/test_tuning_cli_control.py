@@ -63,6 +63,7 @@ def test_loop_cost_is_the_closed_loop_rms_and_the_robust_mean():
     assert each[0] != each[1]
 
 
+@pytest.mark.slow  # end to end with a kill: make test-slow
 def test_control_end_to_end_with_kill_and_resume(fis, tmp_path, monkeypatch):
     argv = ["--fis", str(fis), *ROBOT, *FAST]
     whole = cli_control.run([*argv, "--out", str(tmp_path / "whole")])
@@ -130,6 +131,7 @@ def test_bad_input_is_one_line_and_exit_status_2(fis, tmp_path, capsys, args, me
     assert message in err
 
 
+@pytest.mark.slow  # a real tuning run: make test-slow
 def test_tank_fis_improves_on_the_tank_plant(tmp_path):
     record = cli_control.run(
         [

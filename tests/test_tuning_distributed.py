@@ -8,6 +8,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
+pytestmark = pytest.mark.slow  # two processes end to end: make test-slow
+
 ROOT = Path(__file__).resolve().parents[1]
 ARGS = [
     "-m",
