@@ -6,7 +6,9 @@ this controller) and by the grid pass beside it, with their largest difference; 
 the same run a straightforward JAX implementation
 (``jax.vmap`` of the textbook formula: every rule's clipped set on the grid, max,
 centroid) and scikit-fuzzy, simpful and pyfuzzylite on a batch they can finish. Prints
-the ratios and writes everything as JSON. Also the loading time of large .fis files
+the ratios and writes everything as JSON. Also the controller exported as C
+(``benchmarks/c_export.py``: evaluations/s on one core, code and data bytes), the
+loading time of large .fis files
 (``benchmarks/loading.py``: 40,000 membership functions, 10,000 inputs), and with
 ``--large`` the compile time and inputs/s of large rule bases
 (``benchmarks/large_rules.py``: 2,401 and 10^4 rules; ``benchmarks/large.py``:
@@ -21,7 +23,9 @@ import argparse
 import json
 import os
 import platform
+import shutil
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -31,6 +35,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 
+import c_export  # noqa: E402
 import large as large_systems  # noqa: E402
 import large_rules  # noqa: E402
 import loading  # noqa: E402
@@ -173,6 +178,24 @@ def bench_peer(name, build, evaluate, n, reference):
     }
 
 
+def bench_exported_c(system, params, n, repeats):
+    """The controller exported as C (``benchmarks/c_export.py``: one core, -O2, one
+    call per input) and the object file's code and data bytes; None without gcc."""
+    compiler = os.environ.get("CC", "gcc")
+    if shutil.which(compiler) is None:
+        print(f"exported C: no {compiler} on this machine")
+        return None
+    with tempfile.TemporaryDirectory() as folder:
+        rate, code, data = c_export.measure_c(
+            system, params, c_export.inputs(n), repeats, Path(folder), compiler
+        )
+    print(
+        f"exported C ({compiler} -O2, one core, one call per input): {rate:.3g} "
+        f"eval/s; object file {code} bytes of code, {data} bytes of data"
+    )
+    return {"per_s": rate, "code_bytes": code, "data_bytes": data, "compiler": compiler}
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
@@ -233,6 +256,7 @@ def main(argv=None):
             reference,
         )
 
+    exported = bench_exported_c(system, params, 10**4 if args.quick else 10**5, repeats)
     large = [r for r in ours if r["batch"] >= 10**4]
     worst = min(r["per_s"] for r in large)
     ratios = {
@@ -253,6 +277,7 @@ def main(argv=None):
         "path": path(system),
         "fuzzyjax": ours,
         "textbook_jax": naive,
+        "exported_c": exported,
         "peers": others,
         "ratios": ratios,
         "loading": loading.bench(*((4000, 1000) if args.quick else (40_000, 10_000))),
