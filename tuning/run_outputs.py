@@ -74,42 +74,27 @@ def write_systems(out: Path, system, params, stem: str = "tuned") -> list[str]:
 
 
 def plot_convergence(out: Path, history, title: str) -> None:
-    import matplotlib
+    """``convergence.png``: the best cost of each stage (``tuning.plots``)."""
+    from . import plots
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6.5, 3.6))
-    offset = 0
-    for stage in ("pso", "refine", "ga"):
-        rows = [r for r in history if r[0] == stage]
-        if not rows:
-            continue
-        x = offset + np.arange(len(rows))
-        ax.plot(x, [r[2] for r in rows], label=f"{stage} best")
-        offset += len(rows)
-    ax.set_yscale("log")
-    ax.set_xlabel("iteration (PSO), step (refinement), generation (GA)")
-    ax.set_ylabel("cost")
-    ax.set_title(title)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(out / "convergence.png", dpi=110)
-    plt.close(fig)
+    plots.save(
+        plots.convergence(history, title=title, cost="cost"), out / "convergence.png"
+    )
 
 
 def plot_memberships(out: Path, system, before, after, title: str) -> None:
+    """``memberships_before.png`` and ``memberships_after.png`` (``fuzzyjax.plot``)."""
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
     import fuzzyjax as fj
 
+    from . import plots
+
     for name, params, when in (("before", before, "before"), ("after", after, "tuned")):
         fig = fj.plot.plot_memberships(system, params, title=f"{title}: {when}")
-        fig.savefig(out / f"memberships_{name}.png", dpi=100)
-        plt.close(fig)
+        plots.save(fig, out / f"memberships_{name}.png", dpi=100)
 
 
 def _refinement_line(r: dict) -> str:
