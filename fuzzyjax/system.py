@@ -14,33 +14,18 @@ import math
 import numbers
 from dataclasses import dataclass
 from functools import cached_property
-from typing import NamedTuple
 
 import jax
-import jax.numpy as jnp
-import numpy as np
 
 from . import operators
+from . import params as params_module
 from .activation import GENERAL, Activation
 from .defuzzify import MAMDANI_DEFUZZIFIERS, SUGENO_DEFUZZIFIERS
 from .membership import FUNCTION, SHAPES, SUGENO_SHAPES
+from .params import Params
 from .rule_tables import RuleTables, chained_clauses, compile_tables
 from .rules import Rule, parse_rule
 from .variable import Variable
-
-
-class Params(NamedTuple):
-    """Traced parameters of a system.
-
-    Attributes:
-        inputs: ``{variable: {term: parameter vector}}`` for the inputs.
-        outputs: the same for the outputs.
-        rule_weights: one weight per rule, shape ``(n_rules,)``.
-    """
-
-    inputs: dict
-    outputs: dict
-    rule_weights: jax.Array
 
 
 @dataclass(frozen=True)
@@ -331,71 +316,14 @@ class FuzzySystem:
 
     # ----------------------------------------------------------------- parameters
     def init_params(self, dtype=None) -> Params:
-        """The parameters the terms and rules were built with."""
-        dt = jnp.dtype(dtype) if dtype is not None else jnp.result_type(float)
-        if not jnp.issubdtype(dt, jnp.floating):
-            raise ValueError(f"dtype must be a floating type, got {dt}")
-
-        def fitted(values, label):
-            with np.errstate(over="ignore"):
-                cast = np.asarray(values, dt)
-            wide = np.asarray(values, np.float64)
-            bad = np.isfinite(wide) & ~np.isfinite(cast)
-            if bad.any():
-                raise ValueError(
-                    f"{label}: {float(wide[bad][0]):g} does not fit {dt.name} "
-                    f"(largest {float(np.finfo(dt).max):g}); use float64 "
-                    "(jax.config.update('jax_enable_x64', True), init_params(float64))"
-                )
-            return cast
-
-        def block(kind, variables):
-            return {
-                v.name: {
-                    t.name: fitted(t.parameters, f"{kind} {v.name!r} term {t.name!r}")
-                    for t in v.terms
-                }
-                for v in variables
-            }
-
-        weights = fitted([r.weight for r in self.rules], "rule weights")
-        # one transfer of the whole tree (a large system has thousands of terms)
-        return jax.device_put(
-            Params(block("input", self.inputs), block("output", self.outputs), weights)
-        )
+        """The parameters the terms and rules were built with (``dtype``: float32 by
+        default, float64 with ``jax_enable_x64``); a parameter that does not fit the
+        dtype is refused, naming it."""
+        return params_module.initial(self, dtype)
 
     def check_params(self, params: Params) -> None:
         """Raise a ``ValueError`` naming the first parameter of the wrong structure."""
-        if not isinstance(params, Params):
-            raise ValueError(
-                f"params must be fuzzyjax Params, got {type(params).__name__}"
-            )
-        for label, variables, block in (
-            ("input", self.inputs, params.inputs),
-            ("output", self.outputs, params.outputs),
-        ):
-            if set(block) != {v.name for v in variables}:
-                raise ValueError(
-                    f"params.{label}s has variables {sorted(block)}, expected "
-                    f"{[v.name for v in variables]}"
-                )
-            for v in variables:
-                if set(block[v.name]) != set(v.term_names):
-                    raise ValueError(
-                        f"params for {label} {v.name!r} name terms "
-                        f"{sorted(block[v.name])}, expected {list(v.term_names)}"
-                    )
-                for t in v.terms:
-                    shape = jnp.shape(block[v.name][t.name])
-                    if shape != (len(t.parameters),):
-                        raise ValueError(
-                            f"params for {label} {v.name!r}, term {t.name!r} "
-                            f"({t.shape}): shape {shape}, expected "
-                            f"({len(t.parameters)},)"
-                        )
-        shape = jnp.shape(params.rule_weights)
-        if shape != (self.n_rules,):
-            raise ValueError(f"rule_weights: shape {shape}, expected ({self.n_rules},)")
+        params_module.check(self, params)
 
     def __str__(self) -> str:
         lines = [f"{self.kind} system {self.name!r}"]
