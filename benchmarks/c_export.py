@@ -22,6 +22,7 @@ from pathlib import Path
 
 import jax
 import numpy as np
+from timing import best_of
 
 import fuzzyjax as fj
 
@@ -64,15 +65,6 @@ int main(int argc, char **argv)
 def inputs(n, seed=0):
     rng = np.random.default_rng(seed)
     return rng.uniform([0.0, -180.0], [100.0, 180.0], (n, 2)).astype(np.float32)
-
-
-def best_of(fn, repeats):
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        jax.block_until_ready(fn())
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def measure_c(system, params, x, repeats, folder: Path, compiler: str):

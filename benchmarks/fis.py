@@ -40,6 +40,7 @@ import large as large_systems  # noqa: E402
 import large_rules  # noqa: E402
 import loading  # noqa: E402
 import peers  # noqa: E402
+from timing import best_of  # noqa: E402
 
 import fuzzyjax as fj  # noqa: E402
 from fuzzyjax import closed_form, inference  # noqa: E402
@@ -65,15 +66,6 @@ def grid_pass(system, params, x):
 def inputs(n, seed=0, dtype=np.float32):
     rng = np.random.default_rng(seed)
     return rng.uniform([0.0, -180.0], [100.0, 180.0], (n, 2)).astype(dtype)
-
-
-def best_of(fn, repeats):
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        jax.block_until_ready(fn())
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def textbook(system, params):

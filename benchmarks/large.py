@@ -19,6 +19,7 @@ import time
 import jax
 import jax.numpy as jnp
 import numpy as np
+from timing import best_of
 
 import fuzzyjax as fj
 from fuzzyjax import aggregation, firing, gathered, log_firing
@@ -99,15 +100,6 @@ def formulation(system) -> str:
     else:
         agg = "rule by rule on the grid"
     return f"{fire}, {agg}"
-
-
-def best_of(fn, repeats):
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        jax.block_until_ready(fn())
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def bench(

@@ -4,9 +4,9 @@ Variable, term and system names are free-form labels; C needs identifiers. The m
 is deterministic and never collides within one group of names:
 
 1. letters and digits of ASCII are kept, as is ``_``; accented letters lose their
-   accents (``é`` -> ``e``); any other letter or digit becomes ``uXXXX`` (its code
-   point in hex); everything else (spaces, punctuation) becomes ``_``; runs of ``_``
-   shrink to one and ``_`` at either end is dropped;
+   accents (``é`` -> ``e``); any other letter or digit becomes ``u`` and its code
+   point in hex (``ß`` -> ``u00df``); everything else (spaces, punctuation) becomes
+   ``_``; runs of ``_`` shrink to one and ``_`` at either end is dropped;
 2. an empty result becomes ``v``; a leading digit gets a ``v_`` prefix; a C or C++
    keyword gets a ``_`` suffix;
 3. a name already taken in the group gets ``_2``, ``_3``, ... (the first free one), in
