@@ -36,7 +36,7 @@ test-min:
 	$(VENV_MIN)/bin/python -m pip install -q --upgrade pip
 	$(VENV_MIN)/bin/python -m pip install -q -e ".[dev]" $(FLOORS)
 	$(VENV_MIN)/bin/python -m pip list 2>/dev/null | grep -iE "^(jax|jaxlib|numpy|optax|matplotlib|tqdm) "
-	$(VENV_MIN)/bin/python -m pytest -q
+	$(VENV_MIN)/bin/python -m pytest -q -n $(JOBS) --dist loadfile
 
 reproduce: $(STAMP)
 	$(PY) -m tuning.reproduce --out results

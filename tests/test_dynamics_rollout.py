@@ -41,12 +41,15 @@ def runs():
     for label, optimised in (("fuzzy", True), ("fuzzy_default", False)):
         _, params = ctl.paper_fuzzy(optimised=optimised)
         out[label] = _fuzzy_runs(params)
-    for name in ("mns", "clik", "kanayama", "jacobian_transpose"):
+    for name in BASELINES:
         controller, params = ctl.make(name)
         out[name] = jax.jit(
             jax.vmap(lambda path, c=controller, p=params: dyn.rollout(c, p, path))
         )(STACKED)
     return out
+
+
+BASELINES = ("mns", "clik", "kanayama", "jacobian_transpose")
 
 
 def _digest(tree):
@@ -129,18 +132,25 @@ def test_rollouts_are_bit_identical_to_the_rollout_before_the_plant_protocol(run
     saved = json.loads(
         (Path(__file__).parent / "robot_rollouts_127c073.json").read_text()
     )
-    for name in ("mns", "clik", "kanayama", "jacobian_transpose"):
-        traj = runs[name]
-        metrics = [[float(x).hex() for x in np.asarray(m)] for m in dyn.metrics(traj)]
-        assert metrics == saved[name]["metrics"], name
-        assert _digest(traj) == saved[name]["trajectory"], name
+    # The digests hold the bits of the XLA they were computed with; another jax
+    # version may round an operation differently (jax 0.8.0 does, on `mns`), and
+    # the comparison with the loop below holds on every version.
+    if jax.__version__ == saved["_jax"]:
+        for name in ("mns", "clik", "kanayama", "jacobian_transpose"):
+            traj = runs[name]
+            metrics = [
+                [float(x).hex() for x in np.asarray(m)] for m in dyn.metrics(traj)
+            ]
+            assert metrics == saved[name]["metrics"], name
+            assert _digest(traj) == saved[name]["trajectory"], name
     pose0 = dyn.INITIAL_POSE  # a tuple, as the rollout before took it
-    fuzzy = {
-        "fuzzy": ctl.paper_fuzzy(),
-        "fuzzy_default": ctl.paper_fuzzy(optimised=False),
-        "sliding_mode": ctl.make("sliding_mode"),
-    }
-    for name, (controller, params) in fuzzy.items():
+    every = {name: ctl.make(name) for name in BASELINES}
+    every.update(
+        fuzzy=ctl.paper_fuzzy(),
+        fuzzy_default=ctl.paper_fuzzy(optimised=False),
+        sliding_mode=ctl.make("sliding_mode"),
+    )
+    for name, (controller, params) in every.items():
         # The same jit / vmap structure on both sides (parameters traced).
         def now(q, c=controller):
             return jax.vmap(lambda p: dyn.rollout(c, q, p))(STACKED)
@@ -151,7 +161,7 @@ def test_rollouts_are_bit_identical_to_the_rollout_before_the_plant_protocol(run
             )(STACKED)
 
         _assert_same_bits(jax.jit(now)(params), jax.jit(before)(params), name)
-    controller, params = fuzzy["fuzzy"]
+    controller, params = every["fuzzy"]
     noise, key = dyn.noise.paper_noise(), jax.random.key(3)
     path = PATHS["circular"]
     noisy = dyn.rollout(controller, params, path, noise=noise, key=key)

@@ -381,19 +381,49 @@ def test_the_cases_cover_every_feature():
     assert len([n for n in NAMES if n.startswith("fll:")]) > 20
 
 
-def _selected_alike(system, params, driver, index, x):
+def _selected_alike(system, params, driver, index, x, among=None):
     """The rows where an activation that selects rules (threshold, first, last,
     highest, lowest) keeps the same rules from the C strengths as from fuzzyjax's.
     Elsewhere a rounding difference in a near tie decides which rules fire, and
-    the outputs may differ by a whole rule: those rows (at most 1 %) are left out."""
+    the outputs may differ by a whole rule: those rows (at most 1 % of the rows
+    ``among``) are left out."""
+    among = np.ones(len(x), bool) if among is None else among
     if system.activation.method in ("general", "proportional"):
-        return np.ones(len(x), bool)
+        return among
     s_c = driver.run(index, x, firing=True)
     s_ref = np.asarray(fj.firing_strengths(system, params, x))
     kept_c = np.asarray(fj.activation.activate(system.activation, s_c)) > 0
     kept_ref = np.asarray(fj.activation.activate(system.activation, s_ref)) > 0
     alike = (kept_c == kept_ref).all(axis=-1)
-    assert alike.mean() >= 0.99, f"{(~alike).sum()} rows select other rules"
+    assert alike[among].mean() >= 0.99, f"{(~alike).sum()} rows select other rules"
+    return alike & among
+
+
+# Norms with a jump (drastic: only an exact 1 passes; nilpotent: a + b against 1).
+JUMPING_NORMS = {
+    "drastic_product",
+    "drastic_sum",
+    "nilpotent_minimum",
+    "nilpotent_maximum",
+}
+
+
+def _jumps(system) -> bool:
+    """Whether one of the system's norms jumps, so that an ulp decides an output."""
+    used = {system.and_method, system.or_method, system.implication, system.aggregation}
+    return bool(used & JUMPING_NORMS)
+
+
+def _strengths_alike(system, params, driver, index, x):
+    """The rows where the C strengths are fuzzyjax's bit for bit. With a jumping
+    norm, an ulp of difference in a strength (XLA fuses the degrees' arithmetic as
+    it sees fit, and jax 0.8.0 rounds 1 row in 4 differently from jax 0.10.2) moves
+    an output by a whole rule or set: those rows are compared in
+    ``test_firing_strengths_equal_fuzzyjax`` (to 1e-6), the others here."""
+    s_c = driver.run(index, x, firing=True)
+    s_ref = np.asarray(fj.firing_strengths(system, params, x))
+    alike = ((s_c == s_ref) | (np.isnan(s_c) & np.isnan(s_ref))).all(axis=-1)
+    assert alike.mean() >= 0.6, f"{(~alike).sum()} rows have other strengths"
     return alike
 
 
@@ -401,19 +431,29 @@ def _selected_alike(system, params, driver, index, x):
 def test_float_export_equals_evaluate(name, float_drivers):
     x, y_ref = reference(name, "float")
     system, params = case(name, jnp.float32)
+    tolerance = FLOAT_TOLERANCE
+    if _jumps(system):
+        # On equal strengths the output stage can still jump: a drastic implication
+        # passes a set only where it is exactly 1, and XLA rounds the grid inside
+        # its fused kernel by up to ~5e-7 (see _compare).
+        tolerance = 10 * FLOAT_TOLERANCE
     for compiler, (driver, subset) in float_drivers.items():
         if name not in subset:
             continue
         y_c = driver.run(subset.index(name), x)
         assert np.isfinite(y_c).all(), compiler
-        rows = _selected_alike(system, params, driver, subset.index(name), x)
+        index = subset.index(name)
+        rows = None
+        if _jumps(system):
+            rows = _strengths_alike(system, params, driver, index, x)
+        rows = _selected_alike(system, params, driver, index, x, among=rows)
         _compare(
             system,
             params,
             x[rows],
             y_c[rows],
             y_ref[rows],
-            FLOAT_TOLERANCE,
+            tolerance,
             EPS32,
             f"{name} ({compiler})",
         )
@@ -435,7 +475,9 @@ def test_double_export_equals_float64_evaluate(name, double_drivers):
 
 
 @pytest.mark.parametrize(
-    "name", ["paper", "mixed-sum", "mamdani2", "sugeno1", "norms2", "norms6"]
+    "name",
+    ["paper", "mixed-sum", "mamdani2", "sugeno1"]
+    + [n for n in SYSTEMS if n.startswith("norms") and _jumps(SYSTEMS[n])],
 )
 def test_firing_strengths_equal_fuzzyjax(name, float_drivers):
     system, params = case(name, jnp.float32)
