@@ -7,12 +7,55 @@ process (``vm.max_map_count``, 65,530 by default) is reached near the end: the
 next compile then fails inside LLVM with a segmentation fault. Clearing JAX's
 caches after each module releases them (a module's own tests still share their
 compiled functions).
+
+Many modules compile the same programs (the paper controller, its gradients, the
+rollouts): a persistent compilation cache in a temporary directory of the run,
+shared by the pytest-xdist workers, lets a later module load them instead of
+compiling them again. It starts empty on every run (so a run never depends on an
+earlier one) and is removed at the end; ``JAX_COMPILATION_CACHE_DIR`` set in the
+environment is used as it is instead.
 """
 
 import gc
+import os
+import shutil
+import tempfile
 
 import jax
 import pytest
+
+# Programs that compile in less than this are cheaper to compile than to store.
+CACHE_MIN_COMPILE_SECONDS = 0.2
+
+
+def pytest_configure(config):
+    if os.environ.get("JAX_COMPILATION_CACHE_DIR"):
+        return
+    workerinput = getattr(config, "workerinput", None)
+    if workerinput is not None:  # a pytest-xdist worker: the controller's directory
+        directory = workerinput.get("fuzzyjax_jax_cache")
+    else:
+        directory = tempfile.mkdtemp(prefix="fuzzyjax-jax-cache-")
+        config.fuzzyjax_jax_cache = directory
+    if directory:
+        jax.config.update("jax_compilation_cache_dir", directory)
+        jax.config.update(
+            "jax_persistent_cache_min_compile_time_secs", CACHE_MIN_COMPILE_SECONDS
+        )
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_configure_node(node):
+    """pytest-xdist: hand each worker the run's cache directory."""
+    node.workerinput["fuzzyjax_jax_cache"] = getattr(
+        node.config, "fuzzyjax_jax_cache", None
+    )
+
+
+def pytest_unconfigure(config):
+    directory = getattr(config, "fuzzyjax_jax_cache", None)
+    if directory:
+        shutil.rmtree(directory, ignore_errors=True)
 
 
 @pytest.fixture(autouse=True, scope="module")

@@ -338,6 +338,7 @@ def test_gradients_match_the_grid_and_finite_differences():
             return jnp.sum(y * jnp.array([1.0, 0.01]))
 
         grad = jax.jit(jax.grad(cost), static_argnums=1)
+        value = jax.jit(cost, static_argnums=1)
         g_closed, g_grid = grad(params, True), grad(params, False)
         for a, b in zip(
             jax.tree.leaves(g_closed), jax.tree.leaves(g_grid), strict=True
@@ -352,7 +353,7 @@ def test_gradients_match_the_grid_and_finite_differences():
                     block = {**p.outputs["V"], name: p.outputs["V"][name] + e}
                     return p._replace(outputs={**p.outputs, "V": block})
 
-                fd = (cost(at(params), True) - cost(at(params, e=-e), True)) / (2 * h)
+                fd = (value(at(params), True) - value(at(params, e=-e), True)) / (2 * h)
                 np.testing.assert_allclose(
                     g_closed.outputs["V"][name][i], fd, rtol=1e-5, atol=1e-8
                 )
@@ -363,14 +364,16 @@ def test_gradients_finite_at_kinks_and_where_nothing_fires():
     params = in_reach(system, 11)
     knots = [float(p) for p in jnp.concatenate(list(params.inputs["x0"].values()))]
     x = jnp.asarray([[k, k] for k in knots] + [[50.0, 50.0]], jnp.float32)
-    g = jax.grad(lambda p: inference._evaluate_rows(system, p, x, True).sum())(params)
+    g = jax.jit(jax.grad(lambda p: inference._evaluate_rows(system, p, x, True).sum()))(
+        params
+    )
     for leaf in jax.tree.leaves(g):
         assert np.isfinite(np.asarray(leaf)).all()
     acts = tuple(
         jnp.asarray(np.r_[[0.0] * n, [1.0] * n, [0.5] * n].reshape(3, n), jnp.float32)
         for n in (len(fj.firing.items(system, o)) for o in range(2))
     )
-    g = jax.grad(lambda p, a: from_activations(system, p, a)[0].sum(), (0, 1))(
+    g = jax.jit(jax.grad(lambda p, a: from_activations(system, p, a)[0].sum(), (0, 1)))(
         params, acts
     )
     for leaf in jax.tree.leaves(g):

@@ -10,6 +10,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from compiled import evaluate_and_gradient
 
 import fuzzyjax as fj
 from fuzzyjax import firing, gathered
@@ -86,9 +87,8 @@ def test_matrix_form_equals_the_unrolled_one(name):
     for a, b in zip(unrolled, matrix, strict=True):
         np.testing.assert_allclose(np.asarray(b), np.asarray(a), rtol=1e-6, atol=1e-7)
         assert np.asarray(a).max() > 0.1
-    y = np.asarray(fj.evaluate(system, params, x))
-    assert np.isfinite(y).all()
-    g = jax.grad(lambda p: fj.evaluate(system, p, x).sum())(params)
+    y, g = evaluate_and_gradient(system, params, x)
+    assert np.isfinite(np.asarray(y)).all()
     assert all(np.isfinite(np.asarray(leaf)).all() for leaf in jax.tree.leaves(g))
 
 
