@@ -15,8 +15,9 @@ $(STAMP): pyproject.toml
 
 # The suite in parallel (one process per core, a test file per process), without
 # the end-to-end tests marked slow; `make test-slow` runs those (CI runs both).
+# Files go to the workers in collection order, the largest first (tests/conftest.py).
 JOBS ?= auto
-PYTEST := $(PY) -m pytest -q -n $(JOBS) --dist loadfile
+PYTEST := $(PY) -m pytest -q -n $(JOBS) --dist loadfile --no-loadscope-reorder
 
 test: $(STAMP)
 	$(VENV)/bin/ruff check .
@@ -36,7 +37,7 @@ test-min:
 	$(VENV_MIN)/bin/python -m pip install -q --upgrade pip
 	$(VENV_MIN)/bin/python -m pip install -q -e ".[dev]" $(FLOORS)
 	$(VENV_MIN)/bin/python -m pip list 2>/dev/null | grep -iE "^(jax|jaxlib|numpy|optax|matplotlib|tqdm) "
-	$(VENV_MIN)/bin/python -m pytest -q -n $(JOBS) --dist loadfile
+	$(VENV_MIN)/bin/python -m pytest -q -n $(JOBS) --dist loadfile --no-loadscope-reorder
 
 reproduce: $(STAMP)
 	$(PY) -m tuning.reproduce --out results

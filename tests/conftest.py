@@ -27,6 +27,20 @@ import pytest
 # Programs that compile in less than this are cheaper to compile than to store.
 CACHE_MIN_COMPILE_SECONDS = 0.2
 
+# The modules of the largest CPU time (measured), largest first: `make test` hands
+# whole modules to the workers in collection order (--no-loadscope-reorder), so
+# these start early and the workers finish together; the rest follow as collected.
+FIRST = (
+    "test_closed_form.py",
+    "test_inference.py",
+    "test_io_corpus.py",
+    "test_tuning_space.py",
+    "test_dynamics_adjoint.py",
+    "test_gathered.py",
+    "test_dynamics_rollout.py",
+    "test_aggregation.py",
+)
+
 
 def pytest_configure(config):
     if os.environ.get("JAX_COMPILATION_CACHE_DIR"):
@@ -42,6 +56,11 @@ def pytest_configure(config):
         jax.config.update(
             "jax_persistent_cache_min_compile_time_secs", CACHE_MIN_COMPILE_SECONDS
         )
+
+
+def pytest_collection_modifyitems(items):
+    rank = {name: k for k, name in enumerate(FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(FIRST)))  # stable
 
 
 @pytest.hookimpl(optionalhook=True)

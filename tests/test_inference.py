@@ -413,7 +413,7 @@ def test_chunked_large_batch_equals_direct_evaluation():
         np.random.default_rng(1).uniform([0, -180], [100, 180], (n, 2)), jnp.float32
     )
     chunked = fj.evaluate(system, params, x)
-    direct = inference._evaluate_rows(system, params, x)
+    direct = jax.jit(inference._evaluate_rows)(system, params, x)  # one chunk
     np.testing.assert_allclose(chunked, direct, rtol=1e-6, atol=1e-5)
 
 
@@ -446,9 +446,9 @@ def test_gradients_finite_at_kinks_without_firing_and_off_universe():
         return jnp.sum(fj.evaluate(system, presets.vector_to_params(v, params), x) ** 2)
 
     v = jnp.asarray(presets.PUBLISHED_VECTOR, jnp.float32)
-    gv, gx = jax.grad(cost, argnums=(0, 1))(v, x)
+    gv, gx = jax.jit(jax.grad(cost, argnums=(0, 1)))(v, x)
     assert np.isfinite(np.asarray(gv)).all() and np.isfinite(np.asarray(gx)).all()
-    g = jax.grad(lambda p: fj.evaluate(system, p, x).sum())(params)
+    g = jax.jit(jax.grad(lambda p: fj.evaluate(system, p, x).sum()))(params)
     for leaf in jax.tree.leaves(g):
         assert np.isfinite(np.asarray(leaf)).all()
 
@@ -458,12 +458,13 @@ def test_gradients_match_finite_differences():
         system, params = presets.paper_controller(dtype=jnp.float64)
         x = jnp.asarray(np.random.default_rng(4).uniform([2, -150], [70, 150], (64, 2)))
 
+        @jax.jit
         def cost(v):
             p = presets.vector_to_params(v, params)
             return jnp.sum(fj.evaluate(system, p, x) * jnp.array([1.0, 0.01]))
 
         v = jnp.asarray(presets.PUBLISHED_VECTOR, jnp.float64)
-        g = jax.grad(cost)(v)
+        g = jax.jit(jax.grad(cost))(v)
         h = 1e-5
         for i in range(9):
             e = jnp.zeros(9).at[i].set(h)
@@ -471,11 +472,12 @@ def test_gradients_match_finite_differences():
             np.testing.assert_allclose(g[i], fd, rtol=1e-4, atol=1e-6)
 
         # rule weights too
+        @jax.jit
         def f(w):
             return jnp.sum(fj.evaluate(system, params._replace(rule_weights=w), x))
 
         w0 = params.rule_weights * 0.9
-        gw = jax.grad(f)(w0)
+        gw = jax.jit(jax.grad(f))(w0)
         for r in (0, 7, 13):
             e = jnp.zeros(25).at[r].set(h)
             np.testing.assert_allclose(
@@ -485,9 +487,8 @@ def test_gradients_match_finite_differences():
 
 def test_outputs_lie_in_their_universe():
     system, params = presets.paper_controller()
-    x = jnp.asarray(
-        np.random.default_rng(7).uniform([-50, -400], [300, 400], (5000, 2))
-    )
+    n = inference.CHUNK * 2 + 37  # the chunked test's shape: the same program
+    x = jnp.asarray(np.random.default_rng(7).uniform([-50, -400], [300, 400], (n, 2)))
     y = np.asarray(fj.evaluate(system, params, x))
     assert (y[:, 0] >= 0).all() and (y[:, 0] <= 20).all()
     assert (y[:, 1] >= -180).all() and (y[:, 1] <= 180).all()

@@ -73,11 +73,16 @@ def random_system(seed, kind="mamdani"):
     return fj.FuzzySystem(tuple(inputs), (output,), rules, kind=kind, **extra)
 
 
-def centres(space, params, system):
-    """Every variable's term locations in the order of the chain."""
+def centres(space, params):
+    """Every variable's term locations in the order of the chain, one array per
+    chain of shape ``(..., terms)`` (``params`` batched or not)."""
     layout = space.layout
-    loc = layout._locations(space.encode(params))
-    return [np.asarray([loc[k] for k in run.keys]) for run in layout.runs]
+
+    def chains(p):
+        loc = layout._locations(space.encode(p))
+        return [jnp.stack([loc[k] for k in run.keys], -1) for run in layout.runs]
+
+    return [np.asarray(c) for c in jax.jit(jax.vmap(chains))(params)]
 
 
 def check_valid(system, params):
@@ -125,12 +130,12 @@ def test_random_pso_population_decodes_to_valid_ordered_systems(case):
     x = jnp.asarray([[0.0, 0.0], [-30.0, 40.0], [1e3, -1e3]])
     y = jax.jit(jax.vmap(lambda p: fj.evaluate(system, p, x)))(decoded)
     assert np.all(np.isfinite(np.asarray(y)))
+    decoded = jax.tree.map(np.asarray, decoded)
     for i in range(population.shape[0]):
-        params = jax.tree.map(lambda a, i=i: a[i], decoded)
-        check_valid(system, params)
-        for chain in centres(space, params, system):
-            assert np.all(np.diff(chain) >= 0), chain
-            assert np.all(np.isfinite(chain))
+        check_valid(system, jax.tree.map(lambda a, i=i: a[i], decoded))
+    for chain in centres(space, decoded):  # (members, terms)
+        assert np.all(np.diff(chain, axis=-1) >= 0), chain
+        assert np.all(np.isfinite(chain))
 
 
 def test_encode_inverts_decode_inside_the_bounds(case):
@@ -153,15 +158,22 @@ def test_decode_is_differentiable_with_the_right_derivative(case):
         return jnp.sum(fj.evaluate(system, space.decode(v), x) ** 2)
 
     v = 0.5 * (space.lower + space.upper)
-    g = jax.grad(loss)(v)
+    g = jax.jit(jax.grad(loss))(v)
     assert np.all(np.isfinite(np.asarray(g)))
     assert np.any(np.asarray(g) != 0)
     # the derivative of decode along a random direction, against a central difference
-    flat = jax.jit(lambda v: jax.flatten_util.ravel_pytree(space.decode(v))[0])
+
+    def flat(v):
+        return jax.flatten_util.ravel_pytree(space.decode(v))[0]
+
+    @jax.jit
+    def derivatives(v, d, h):
+        """The forward derivative and the central difference, one program."""
+        numeric = (flat(v + h * d) - flat(v - h * d)) / (2 * h)
+        return jax.jvp(flat, (v,), (d,))[1], numeric
+
     d = jax.random.normal(jax.random.key(0), v.shape) * (space.upper - space.lower)
-    _, jvp = jax.jvp(flat, (v,), (d,))
-    h = 1e-3
-    numeric = (flat(v + h * d) - flat(v - h * d)) / (2 * h)
+    jvp, numeric = derivatives(v, d, 1e-3)
     finite = np.isfinite(np.asarray(numeric))
     scale = 1.0 + np.abs(np.asarray(jvp))
     err = np.abs(np.asarray(numeric) - np.asarray(jvp))[finite] / scale[finite]
