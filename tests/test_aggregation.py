@@ -8,6 +8,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from compiled import evaluate_and_gradient
 
 import fuzzyjax as fj
 from fuzzyjax import aggregation, firing, gathered, inference
@@ -115,7 +116,6 @@ def test_evaluate_takes_it_with_the_fold_s_values(norm):
         rtol=2e-6,
         atol=2e-6,
     )
-    y = fj.evaluate(system, params, x)
+    y, g = evaluate_and_gradient(system, params, jnp.asarray(x))
     assert np.isfinite(np.asarray(y)).all()
-    g = jax.grad(lambda p: fj.evaluate(system, p, x).sum())(params)
     assert all(np.isfinite(np.asarray(leaf)).all() for leaf in jax.tree.leaves(g))
