@@ -25,11 +25,11 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import operators as op
+from . import side_by_side as table
 from .activation import activate
 from .firing import (
     _and,
     _concluded,
-    _degrees,
     _or,
     clause_keys,
     clipped_weights,
@@ -40,78 +40,77 @@ from .system import FuzzySystem
 
 # From this many rules on, the firing is in matrix form rather than written out.
 LARGE = 64
+# Batch rows per block of the batch-innermost firing: a block's (rules, rows)
+# strengths stay in cache.
+ROWS = 128
+
+
+def items_of(system: FuzzySystem, o: int) -> tuple[tuple[int, tuple[int, ...]], ...]:
+    """Output ``o``'s items as ``evaluate`` combines them: ``firing.items``, except for
+    large Sugeno rule bases, whose rules sharing a consequent term form one item (the
+    sum of their strengths: exact for both Sugeno defuzzifiers, which are linear in
+    the strengths of rules with one value, ``sum_r w_r z_k(r) = sum_k W_k z_k``)."""
+    if system.kind != "sugeno" or system.n_rules < LARGE or system.is_chained:
+        return items(system, o)
+    consequent = system.tables.consequent[:, o]
+    return tuple(
+        (k, tuple(int(r) for r in np.flatnonzero(consequent == k)))
+        for k in range(len(system.outputs[o].terms))
+        if (consequent == k).any()
+    )
+
+
+def _reduces(system: FuzzySystem) -> bool:
+    """Whether an item combines several rules (``items_of``)."""
+    return preaggregates(system) or (
+        system.kind == "sugeno" and system.n_rules >= LARGE and not system.is_chained
+    )
+
+
+@lru_cache(maxsize=64)
+def _segments(system: FuzzySystem, o: int) -> np.ndarray:
+    """Static: per rule, its item of output ``o`` (``items_of``); the number of items
+    for the rules that conclude nothing there."""
+    plan = items_of(system, o)
+    segment = np.full(system.n_rules, len(plan), dtype=np.int32)
+    for p, (_, rules) in enumerate(plan):
+        segment[list(rules)] = p
+    return segment
+
+
+def _reduce(system: FuzzySystem, values, segment, sorted_=False):
+    """One segment max (``max`` aggregation) or sum per item over axis 0."""
+    if system.kind == "mamdani" and system.aggregation == "max":
+        reduce = jax.ops.segment_max
+    else:
+        reduce = jax.ops.segment_sum
+    n = int(segment.max()) + 1
+    return reduce(values, jnp.asarray(segment), n, indices_are_sorted=sorted_)
 
 
 def combine(system: FuzzySystem, o: int, strength):
-    """Output ``o``'s item activations (``firing.items``) from the rules' values
+    """Output ``o``'s item activations (``items_of``) from the rules' values
     ``(B, R)``: a gather, or one segment max / sum over the rules of each item."""
-    plan = items(system, o)
-    if not preaggregates(system):
+    plan = items_of(system, o)
+    if not _reduces(system):
         return jnp.take(strength, jnp.asarray([rules[0] for _, rules in plan]), axis=1)
-    segment = np.full(system.n_rules, len(plan), dtype=np.int32)  # the rest: dropped
-    for p, (_, rules) in enumerate(plan):
-        segment[list(rules)] = p
-    reduce = jax.ops.segment_max if system.aggregation == "max" else jax.ops.segment_sum
-    out = reduce(strength.T, jnp.asarray(segment), num_segments=len(plan) + 1)
-    return out[:-1].T
-
-
-@lru_cache(maxsize=16)
-def clause_columns(system: FuzzySystem, orders: tuple) -> tuple[np.ndarray, tuple]:
-    """Static ``(columns, negates)``: ``columns[r, c]``, the column of rule ``r``'s
-    ``c``-th clause (in input order) in the side-by-side degrees, padded with the
-    neutral column of the rule's connective (the last two: ones for AND, zeros for
-    OR); ``negates[i]``, whether a ``1 - d`` block of input ``i`` follows its degrees.
-
-    Args:
-        orders: per input, the column order of its degrees (``firing._degrees``).
-    """
-    tables = system.tables
-    clauses = clause_keys(system)[0]
-    negates = tuple(bool(tables.negated[:, i].any()) for i in range(len(orders)))
-    start, offsets = 0, []
-    for order, negated in zip(orders, negates, strict=True):
-        offsets.append(start)
-        start += len(order) * (2 if negated else 1)
-    ones, zeros = start, start + 1
-    rows = [{k: p for p, k in enumerate(order)} for order in orders]
-    tested = tables.antecedent >= 0
-    width = max(1, int(tested.sum(1).max()) if system.n_rules else 1)
-    columns = np.where(tables.is_or[:, None], zeros, ones).astype(np.int32)
-    columns = np.repeat(columns, width, axis=1)
-    for r in range(system.n_rules):
-        for c, i in enumerate(np.flatnonzero(tested[r])):
-            p = rows[i][clauses.get((r, int(i)), int(tables.antecedent[r, i]))]
-            if tables.negated[r, i]:
-                p += len(orders[i])
-            columns[r, c] = offsets[i] + p
-    return columns, negates
+    out = _reduce(system, strength.T, _segments(system, o))
+    return out[: len(plan)].T
 
 
 def side_by_side(system: FuzzySystem, inputs: dict, x):
-    """``(values, columns)``: every input's degrees (and ``1 - d`` where a rule
-    negates it), then a column of ones and one of zeros, shape ``(B, N)``; and the
-    static clause table (``clause_columns``) into them."""
-    degrees = _degrees(system, inputs, x)
-    columns, negates = clause_columns(system, tuple(order for _, order in degrees))
-    blocks = []
-    for i, ((d, _), negated) in enumerate(zip(degrees, negates, strict=True)):
-        blocks.append(d)
-        if negated:  # (NOT of a NaN input is 0, as the input itself)
-            blocks.append(jnp.where(jnp.isnan(x[:, i : i + 1]), 0.0, 1.0 - d))
-    B = x.shape[0]
-    blocks += [jnp.ones((B, 1), x.dtype), jnp.zeros((B, 1), x.dtype)]
-    return jnp.concatenate(blocks, axis=1), columns
+    """``(values, columns)``: every input's degrees side by side, shape ``(B, N)``
+    (``side_by_side.degrees``), and the static clause table into them
+    (``side_by_side.clause_columns``)."""
+    return table.degrees(system, inputs, x), table.clause_columns(system)
 
 
-def rule_strengths(system: FuzzySystem, inputs: dict, weights, x):
-    """Weighted firing strength of every rule, shape ``(B, R)`` (gathered form; the
-    values of ``firing.rule_strengths``)."""
-    flat, columns = side_by_side(system, inputs, x)
-    is_or = system.tables.is_or
+def _fold(system: FuzzySystem, columns: np.ndarray, is_or: np.ndarray, take):
+    """Every rule's (unweighted) strength: the fold of the clause table's columns,
+    ``take(c)`` gathering column ``c``; ``is_or`` broadcasts against it."""
     strength = None
     for c in range(columns.shape[1]):
-        m = jnp.take(flat, jnp.asarray(columns[:, c]), axis=1)
+        m = take(jnp.asarray(columns[:, c]))
         if strength is None:
             strength = m
             continue
@@ -124,15 +123,89 @@ def rule_strengths(system: FuzzySystem, inputs: dict, weights, x):
             if used
         ]
         strength = both[0] if len(both) == 1 else jnp.where(is_or, both[1], both[0])
+    return strength
+
+
+def rule_strengths(system: FuzzySystem, inputs: dict, weights, x):
+    """Weighted firing strength of every rule, shape ``(B, R)`` (gathered form; the
+    values of ``firing.rule_strengths``)."""
+    flat, columns = side_by_side(system, inputs, x)
+    strength = _fold(
+        system,
+        columns,
+        system.tables.is_or,
+        lambda column: jnp.take(flat, column, axis=1),
+    )
     return strength * clipped_weights(weights)
 
 
+def by_rows(system: FuzzySystem) -> bool:
+    """Whether ``activations`` runs batch-innermost (``_activations_by_rows``): every
+    item combines rules, the activation is ``general`` and no consequent has hedges
+    (those act on the rules' strengths one batch row at a time)."""
+    return (
+        _reduces(system)
+        and system.activation.method == "general"
+        and not any(clause_keys(system)[1])
+    )
+
+
+@lru_cache(maxsize=64)
+def _rule_order(system: FuzzySystem) -> np.ndarray:
+    """Static: the rules sorted by their item of the first output (stable)."""
+    if not system.outputs:
+        return np.arange(system.n_rules)
+    return np.argsort(_segments(system, 0), kind="stable")
+
+
+def _activations_by_rows(system: FuzzySystem, inputs: dict, weights, x):
+    """``activations`` with the batch innermost: blocks of ``ROWS`` rows of the
+    degrees, transposed to ``(N, ROWS)``, so that a clause's gather takes whole rows
+    and the connective runs along the batch; per block the rules' strengths
+    ``(R, ROWS)`` (rules sorted by item) stay in cache and reduce at once to the
+    items' ``(n_items, ROWS)``."""
+    flat, columns = side_by_side(system, inputs, x)
+    order = _rule_order(system)
+    columns, is_or = columns[order], system.tables.is_or[order]
+    w = clipped_weights(weights)[jnp.asarray(order)][:, None]
+    segments = [_segments(system, o)[order] for o in range(len(system.outputs))]
+    sizes = [len(items_of(system, o)) for o in range(len(system.outputs))]
+    B, N = flat.shape
+    rows = min(ROWS, B)
+    n_blocks = -(-B // rows)
+    flat = jnp.pad(flat, ((0, n_blocks * rows - B), (0, 0)))
+    blocks = flat.reshape(n_blocks, rows, N).transpose(0, 2, 1)
+
+    def block(values):  # (N, rows) -> per output (n_items, rows)
+        strength = _fold(
+            system,
+            columns,
+            is_or[:, None],
+            lambda column: jnp.take(values, column, axis=0),
+        )
+        strength = strength * w
+        return tuple(
+            _reduce(system, strength, segment, sorted_=o == 0)[:n]
+            for o, (segment, n) in enumerate(zip(segments, sizes, strict=True))
+            if n
+        )
+
+    out = iter(jax.lax.map(block, blocks))
+    return tuple(
+        next(out).transpose(0, 2, 1).reshape(n_blocks * rows, n)[:B] if n else x[:, :0]
+        for n in sizes
+    )
+
+
 def activations(system: FuzzySystem, inputs: dict, weights, x):
-    """``firing.activations`` for large rule bases (same arguments and values)."""
+    """``firing.activations`` for large rule bases (same arguments; the values of
+    ``items_of``'s items)."""
+    if by_rows(system):
+        return _activations_by_rows(system, inputs, weights, x)
     strength = activate(system.activation, rule_strengths(system, inputs, weights, x))
     return tuple(
         combine(system, o, _concluded(system, o, strength))
-        if items(system, o)
+        if items_of(system, o)
         else x[:, :0]
         for o in range(len(system.outputs))
     )

@@ -186,7 +186,7 @@ def _sugeno_output(
     """Output ``o`` of a Sugeno system; ``earlier``: the outputs before it, which
     its function terms may read."""
     var = system.outputs[o]
-    plan = firing.items(system, o)
+    plan = gathered.items_of(system, o)  # (large: per term)
     big = jnp.finfo(x.dtype).max
     bound = linear_input_bound(x.dtype)
     x_safe = jnp.where(jnp.isnan(x), 0.0, jnp.clip(x, -bound, bound))

@@ -84,9 +84,22 @@ def test_matrix_form_equals_the_unrolled_one(name):
     args = (system, params.inputs, params.rule_weights, jnp.asarray(x))
     unrolled = jax.jit(firing.activations, static_argnums=0)(*args)
     matrix = jax.jit(gathered.activations, static_argnums=0)(*args)
-    for a, b in zip(unrolled, matrix, strict=True):
-        np.testing.assert_allclose(np.asarray(b), np.asarray(a), rtol=1e-6, atol=1e-7)
-        assert np.asarray(a).max() > 0.1
+    for o, (a, b) in enumerate(zip(unrolled, matrix, strict=True)):
+        a = np.asarray(a)
+        if kind == "sugeno":  # one item per consequent term: the sum of its rules'
+            column = {
+                rules[0]: p for p, (_, rules) in enumerate(firing.items(system, o))
+            }
+            a = np.stack(
+                [
+                    a[:, [column[r] for r in rules]].sum(1)
+                    for _, rules in gathered.items_of(system, o)
+                ],
+                1,
+            )
+            assert a.shape[1] == len(system.outputs[o].terms) < system.n_rules
+        np.testing.assert_allclose(np.asarray(b), a, rtol=1e-6, atol=1e-6)
+        assert a.max() > 0.1
     y, g = evaluate_and_gradient(system, params, x)
     assert np.isfinite(np.asarray(y)).all()
     assert all(np.isfinite(np.asarray(leaf)).all() for leaf in jax.tree.leaves(g))
