@@ -11,8 +11,8 @@ the ratios and writes everything as JSON. Also the controller exported as C
 loading time of large .fis files
 (``benchmarks/loading.py``: 40,000 membership functions, 10,000 inputs), and with
 ``--large`` the compile time and inputs/s of large rule bases
-(``benchmarks/large_rules.py``: 2,401 and 10^4 rules; ``benchmarks/large.py``:
-random systems of 20 inputs and 10^3 / 10^4 rules, each formulation named).
+(``benchmarks/large.py``: random systems of 20 inputs and 10^3 / 10^4 rules, and
+complete rule bases of 2,401 and 10^4 rules, each formulation named).
 
     python benchmarks/fis.py [--quick] [--large] [--out benchmarks/fis.json]
 """
@@ -37,7 +37,6 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 import c_export  # noqa: E402
 import large as large_systems  # noqa: E402
-import large_rules  # noqa: E402
 import loading  # noqa: E402
 import peers  # noqa: E402
 from timing import best_of  # noqa: E402
@@ -198,8 +197,7 @@ def main(argv=None):
     parser.add_argument(
         "--large",
         action="store_true",
-        help="also large rule bases (benchmarks/large_rules.py): compile time and "
-        "inputs/s",
+        help="also large rule bases (benchmarks/large.py): compile time and inputs/s",
     )
     args = parser.parse_args(argv)
     batches = [10**3, 10**4, 10**5] if args.quick else [10**3, 10**4, 10**5, 10**6]
@@ -275,9 +273,9 @@ def main(argv=None):
         "loading": loading.bench(*((4000, 1000) if args.quick else (40_000, 10_000))),
     }
     if args.large:
-        sizes = large_rules.QUICK_SIZES if args.quick else large_rules.SIZES
-        kinds = large_rules.QUICK_KINDS if args.quick else large_rules.KINDS
-        result["large_rule_bases"] = large_rules.bench(sizes, kinds=kinds)
+        sizes = large_systems.COMPLETE_SIZES[: 1 if args.quick else None]
+        kinds = large_systems.COMPLETE_KINDS[: 2 if args.quick else None]
+        result["large_rule_bases"] = large_systems.bench_complete(sizes, kinds)
         print("\nlarge rule bases, 20 inputs, float32:")
         result["large"] = large_systems.bench(repeats=2 if args.quick else 3)
     Path(args.out).write_text(json.dumps(result, indent=2))

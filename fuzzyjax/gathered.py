@@ -140,14 +140,10 @@ def rule_strengths(system: FuzzySystem, inputs: dict, weights, x):
 
 
 def by_rows(system: FuzzySystem) -> bool:
-    """Whether ``activations`` runs batch-innermost (``_activations_by_rows``): every
-    item combines rules, the activation is ``general`` and no consequent has hedges
-    (those act on the rules' strengths one batch row at a time)."""
-    return (
-        _reduces(system)
-        and system.activation.method == "general"
-        and not any(clause_keys(system)[1])
-    )
+    """Whether ``activations`` runs batch-innermost (``_activations_by_rows``): the
+    activation is ``general`` and no consequent has hedges (those act on the rules'
+    strengths one batch row at a time)."""
+    return system.activation.method == "general" and not any(clause_keys(system)[1])
 
 
 @lru_cache(maxsize=64)
@@ -163,13 +159,19 @@ def _activations_by_rows(system: FuzzySystem, inputs: dict, weights, x):
     degrees, transposed to ``(N, ROWS)``, so that a clause's gather takes whole rows
     and the connective runs along the batch; per block the rules' strengths
     ``(R, ROWS)`` (rules sorted by item) stay in cache and reduce at once to the
-    items' ``(n_items, ROWS)``."""
+    items' ``(n_items, ROWS)`` (where each rule is its own item, those are the
+    strengths)."""
     flat, columns = side_by_side(system, inputs, x)
     order = _rule_order(system)
     columns, is_or = columns[order], system.tables.is_or[order]
     w = clipped_weights(weights)[jnp.asarray(order)][:, None]
     segments = [_segments(system, o)[order] for o in range(len(system.outputs))]
     sizes = [len(items_of(system, o)) for o in range(len(system.outputs))]
+    position = np.argsort(order)  # rule -> its row in the sorted strengths
+    picks = [
+        position[[rules[0] for _, rules in items_of(system, o)]]
+        for o in range(len(system.outputs))
+    ]
     B, N = flat.shape
     rows = min(ROWS, B)
     n_blocks = -(-B // rows)
@@ -184,6 +186,14 @@ def _activations_by_rows(system: FuzzySystem, inputs: dict, weights, x):
             lambda column: jnp.take(values, column, axis=0),
         )
         strength = strength * w
+        if not _reduces(system):  # one rule per item: the items' rules, rows last
+            return tuple(
+                strength
+                if np.array_equal(p, np.arange(len(order)))
+                else jnp.take(strength, jnp.asarray(p), axis=0)
+                for p in picks
+                if len(p)
+            )
         return tuple(
             _reduce(system, strength, segment, sorted_=o == 0)[:n]
             for o, (segment, n) in enumerate(zip(segments, sizes, strict=True))
