@@ -76,41 +76,62 @@ def _by_set(system: FuzzySystem, o: int):
     return tuple((k, np.array(c)) for k, c in columns.items())
 
 
+def _counts_below(ascending, a, of_set):
+    """Per activation ``a[b, c]``, how many values of row ``of_set[c]`` of
+    ``ascending`` (``(K, G)``, each row sorted) are ``<= a``: one branchless binary
+    search for all sets at once (rows padded with infinity to a power of two)."""
+    K, G = ascending.shape
+    steps = int(np.ceil(np.log2(G + 1)))
+    pad = jnp.full((K, 2**steps - G), jnp.inf, ascending.dtype)
+    table = jnp.concatenate([ascending, pad], axis=1).ravel()
+    base = jnp.asarray(of_set * 2**steps - 1, jnp.int32)
+    count = jnp.zeros(a.shape, jnp.int32)
+    for s in reversed(range(steps)):
+        step = count + 2**s
+        count = jnp.where(table[base + step] <= a, step, count)
+    return count
+
+
 def _generated(system, activation, sets, by_set):
     g, inverse, infinite = GENERATORS[system.aggregation]
-    total = saturated = None
-    B = activation.shape[0]
-    for k, columns in by_set:
-        a = activation[:, columns]  # (B, n_k)
-        m = sets[k]  # (G,)
-        G = m.shape[0]
-        if infinite:  # (double where: g(1) is infinite)
-            ok = a < 1.0
-            ga = jnp.where(ok, g(jnp.where(ok, a, 0.0)), 0.0)
-            full = m >= 1.0
-            gm = jnp.where(full, 0.0, g(jnp.where(full, 0.0, m)))
-        else:
-            ga, gm = g(a), g(m)
-        # bin j of a rule: how many grid values are <= its activation; a_r < m(z)
-        # exactly for the rules in bins 0 .. rank(z) of the sorted grid values
-        order = jnp.argsort(jax.lax.stop_gradient(m))
-        rank = jnp.argsort(order)  # (G,)
-        bins = jnp.searchsorted(m[order], a, side="right")  # (B, n_k) in [0, G]
-        bins = (bins + (G + 1) * jnp.arange(B)[:, None]).ravel()
-        below = [
-            jnp.cumsum(
-                jax.ops.segment_sum(v.ravel(), bins, B * (G + 1)).reshape(B, G + 1), 1
-            )[:, rank]
-            for v in (ga, jnp.ones_like(a))
-        ]
-        rest = len(columns) - below[1]  # (B, G): a_r >= m
-        part = below[0] + rest * gm[None, :]
-        total = part if total is None else total + part
-        if infinite:
-            hit = full[None, :] & (rest > 0.5)
-            saturated = hit if saturated is None else saturated | hit
+    B, G = activation.shape[0], sets.shape[1]
+    keys = np.array([k for k, _ in by_set])
+    m = sets[keys]  # (K, G)
+    K = len(keys)
+    a = activation[:, np.concatenate([c for _, c in by_set])]  # (B, n) by set
+    if infinite:  # (double where: g(1) is infinite)
+        ok = a < 1.0
+        ga = jnp.where(ok, g(jnp.where(ok, a, 0.0)), 0.0)
+        full = m >= 1.0
+        gm = jnp.where(full, 0.0, g(jnp.where(full, 0.0, m)))
+    else:
+        ga, gm = g(a), g(m)
+    # bin j of a rule: how many of its set's grid values are <= its activation;
+    # a_r < m(z) exactly for the rules in bins 0 .. rank(z) of the sorted values.
+    # One histogram of all sets' bins, one cumulative sum.
+    order = jnp.argsort(jax.lax.stop_gradient(m), axis=1)
+    rank = jnp.argsort(order, axis=1)  # (K, G)
+    ascending = jnp.take_along_axis(m, order, axis=1)
+    of_set = np.concatenate([np.full(len(c), p) for p, (_, c) in enumerate(by_set)])
+    bins = _counts_below(ascending, a, of_set) + (G + 1) * of_set  # (B, n)
+    bins = (bins + (K * (G + 1)) * jnp.arange(B)[:, None]).ravel()
+    below = [
+        jnp.cumsum(
+            jax.ops.segment_sum(v.ravel(), bins, B * K * (G + 1)).reshape(B, K, G + 1),
+            -1,
+        )
+        for v in (ga, jnp.ones_like(a))
+    ]
+    index = jnp.broadcast_to(rank[None], (B, K, G))
+    below = [jnp.take_along_axis(v, index, axis=-1) for v in below]  # (B, K, G)
+    counts = np.array([len(c) for _, c in by_set], dtype=np.float32)
+    rest = counts[None, :, None] - below[1]  # (B, K, G): a_r >= m
+    total = jnp.sum(below[0] + rest * gm[None], axis=1)
     out = inverse(total)
-    return jnp.where(saturated, 1.0, out) if infinite else out
+    if not infinite:
+        return out
+    saturated = jnp.any(full[None] & (rest > 0.5), axis=1)
+    return jnp.where(saturated, 1.0, out)
 
 
 def _largest(system, activation, sets, by_set):

@@ -91,6 +91,25 @@ def test_binned_aggregation_equals_the_fold(norm):
     assert slow.std() > 0.01  # (not a constant)
     g = jax.grad(lambda a: aggregation.aggregate(system, 0, a, sets).sum())(a)
     assert np.isfinite(np.asarray(g)).all()
+    if norm in ("sum", "probor"):  # gradients: the fold's, away from ties
+        a = jnp.asarray(rng.random((4, n)) * 0.01, jnp.float32)  # sums below 1
+        sets = jnp.asarray(
+            rng.uniform(0.001, 0.02, (5, 51)), jnp.float32
+        )  # a < m, a > m
+        cotangent = jnp.asarray(rng.normal(size=(4, 51)), jnp.float32)
+        grads = [
+            jax.jit(
+                jax.grad(
+                    lambda a, m, f=f: (f(system, 0, a, m) * cotangent).sum(), (0, 1)
+                )
+            )(a, sets)
+            for f in (aggregation.aggregate, lambda s, o, a, m: rule_by_rule(s, a, m))
+        ]
+        for fast, fold in zip(*grads, strict=True):
+            assert np.abs(np.asarray(fold)).max() > 1e-3
+            np.testing.assert_allclose(
+                np.asarray(fast), np.asarray(fold), rtol=1e-4, atol=1e-5
+            )
 
 
 @pytest.mark.parametrize("norm", ("probor", "drastic_sum"))
