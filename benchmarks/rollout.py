@@ -9,9 +9,7 @@ controller in a Python loop (a short run, scaled to 3000 steps), and the ratios.
 Also measured, to show where the time goes: the rollout machinery alone (CLIK in
 place of the fuzzy controller) and ``fuzzyjax.evaluate`` alone on one step's batch.
 The path each output takes is printed (a rollout evaluates one row per step: on
-the grid alone, in closed form when vmapped over controllers and paths from
-``inference.CLOSED_FORM_ROWS`` rows in all), and 64 controllers x 4 paths are run
-with the choice forced each way.
+the grid alone, in closed form when vmapped over controllers and paths).
 
     python benchmarks/rollout.py            # the full run (a few minutes on 2 cores)
     python benchmarks/rollout.py --quick    # 1 and 64 controllers, short peer run
@@ -52,8 +50,8 @@ def path_of(system) -> str:
     """The path of each output. One controller step is one row: a single rollout
     evaluates it on the grid; vmapped over controllers and paths, ``fj.evaluate``
     counts the whole batch and takes the closed form where it applies from
-    ``inference.CLOSED_FORM_ROWS`` rows (controllers x paths)."""
-    batched = f"closed form from {inference.CLOSED_FORM_ROWS} vmapped rows"
+    ``inference.CLOSED_FORM_VMAPPED_ROWS`` rows."""
+    batched = f"closed form from {inference.CLOSED_FORM_VMAPPED_ROWS} vmapped rows"
     return ", ".join(
         f"{v.name}: {batched if closed_form.reach(system, o) else 'grid pass'}"
         f" (one rollout: grid pass)"
@@ -115,24 +113,11 @@ def bench_single(controller, params, path, repeats):
     }
 
 
-def bench_population(controller, base, paths, size, repeats, key, min_rows=None):
-    """``size`` controllers x the paths; ``min_rows``: compile with
-    ``inference.CLOSED_FORM_ROWS`` set to it (1: the closed form at any batch)."""
+def bench_population(controller, base, paths, size, repeats, key):
     vectors = jnp.asarray(fj.presets.PUBLISHED_VECTOR) + 0.5 * jax.random.normal(
         key, (size, 9)
     )
-    default = inference.CLOSED_FORM_ROWS
-    if min_rows is not None:  # (fj.evaluate's traces hold the value they saw)
-        jax.clear_caches()
-        inference.CLOSED_FORM_ROWS = min_rows
-    try:
-        compiled, compile_s = _compile(
-            population_cost(controller, base), vectors, paths
-        )
-    finally:
-        inference.CLOSED_FORM_ROWS = default
-        if min_rows is not None:
-            jax.clear_caches()
+    compiled, compile_s = _compile(population_cost(controller, base), vectors, paths)
     run_s = _run_seconds(compiled, (vectors, paths), repeats)
     steps = size * paths.samples.time.shape[0] * paths.num_steps
     return {
@@ -266,15 +251,6 @@ def main(argv=None):
             f"{row['compile_s']:.2f} s, run {row['run_s']:.3f} s, "
             f"{row['controller_steps_per_s']:.3g} controller-steps/s"
         )
-    forced = {}
-    for name, min_rows in (("closed_form", 1), ("grid", sys.maxsize)):
-        row = bench_population(controller, params, stacked, 64, repeats, key, min_rows)
-        forced[name] = row
-        print(
-            f"   64 controllers x 4 paths, {name.replace('_', ' ')} forced: compile "
-            f"{row['compile_s']:.2f} s, run {row['run_s']:.3f} s, "
-            f"{row['controller_steps_per_s']:.3g} controller-steps/s"
-        )
     best = max(population, key=lambda r: r["controller_steps_per_s"])
     largest = max(sizes)
     clik = bench_clik(stacked, largest, key)
@@ -321,7 +297,6 @@ def main(argv=None):
         "dtype": "float32",
         "single_rollout": single,
         "population": population,
-        "population_64_forced": forced,
         "path": path_of(controller.system),
         "load_average": os.getloadavg(),
         "rollout_machinery_clik": clik,

@@ -51,11 +51,12 @@ from .system import FuzzySystem, Params
 # Rows per chunk for large batches: the (chunk, terms, grid) work stays in cache.
 CHUNK = 2048
 # Batches from this many rows take the closed-form centroid where it applies: it
-# costs far fewer flops per row, but its program takes longer to compile (in a
-# 3000-step rollout, seconds more), and on one row it is slower than the grid pass.
-# Under vmap (a rollout over controllers and paths evaluates one row per step) every
-# vmapped axis counts (closed_form.dispatch).
+# costs far fewer flops per row, but its program takes longer to compile, and on
+# one row it is slower than the grid pass. Under vmap (a rollout over controllers
+# and paths evaluates one row per step) every vmapped axis counts, and the closed
+# form starts at CLOSED_FORM_VMAPPED_ROWS (closed_form.dispatch).
 CLOSED_FORM_ROWS = 512
+CLOSED_FORM_VMAPPED_ROWS = 4
 
 
 def _check_input(system: FuzzySystem, x):
@@ -332,7 +333,9 @@ def evaluate(system: FuzzySystem, params: Params, x):
     # The closed form where the static structure and the batch (every vmapped axis
     # counted) allow it; with max aggregation the traced parameters must also keep
     # their order, else the grid (the same numbers).
-    y = closed_form.outputs(system, params, rows, _rows, CLOSED_FORM_ROWS)
+    y = closed_form.outputs(
+        system, params, rows, _rows, (CLOSED_FORM_ROWS, CLOSED_FORM_VMAPPED_ROWS)
+    )
     return y.reshape(*batch, len(system.outputs))
 
 

@@ -17,7 +17,7 @@ CONTROLLERS = jax.vmap(presets.vector_to_params, (0, None))(
     jnp.asarray(VECTORS, jnp.float32), PARAMS
 )
 ROWS = jnp.asarray(
-    np.random.default_rng(1).uniform([0.0, -180.0], [80.0, 180.0], (200, 2)),
+    np.random.default_rng(1).uniform([0.0, -180.0], [80.0, 180.0], (5, 2)),
     jnp.float32,
 )
 
@@ -42,7 +42,7 @@ def _conds(fn, *args):
 
 
 def test_a_vmapped_batch_takes_the_closed_form_in_one_cond():
-    assert 3 * len(ROWS) >= inference.CLOSED_FORM_ROWS > len(ROWS)
+    assert 3 * 5 >= inference.CLOSED_FORM_VMAPPED_ROWS
     y = _over_controllers_and_rows(_evaluate)(CONTROLLERS, ROWS)
     closed = _over_controllers_and_rows(_path(True))(CONTROLLERS, ROWS)
     grid = _over_controllers_and_rows(_path(False))(CONTROLLERS, ROWS)
@@ -56,13 +56,11 @@ def test_a_vmapped_batch_takes_the_closed_form_in_one_cond():
 
 
 def test_fewer_vmapped_rows_take_the_grid():
-    two = jax.tree.map(lambda a: a[:2], CONTROLLERS)  # 400 rows in all
-    assert 2 * len(ROWS) < inference.CLOSED_FORM_ROWS
-    y = _over_controllers_and_rows(_evaluate)(two, ROWS)
-    grid = _over_controllers_and_rows(_path(False))(two, ROWS)
+    few = inference.CLOSED_FORM_VMAPPED_ROWS - 1
+    y = jax.jit(jax.vmap(_evaluate, (None, 0)))(PARAMS, ROWS[:few])
+    grid = jax.jit(jax.vmap(_path(False), (None, 0)))(PARAMS, ROWS[:few])
     np.testing.assert_array_equal(y, grid)
-    batched = jax.vmap(jax.vmap(_evaluate, (None, 0)), (0, None))
-    assert _conds(batched, two, ROWS) == 0
+    assert _conds(jax.vmap(_evaluate, (None, 0)), PARAMS, ROWS[:few]) == 0
 
 
 def test_one_controller_out_of_order_sends_the_batch_to_the_grid():
@@ -85,8 +83,7 @@ def test_one_controller_out_of_order_sends_the_batch_to_the_grid():
 def test_reverse_mode_under_vmap_is_the_grid_pass():
     with jax.enable_x64(True):
         system, params = presets.paper_controller(dtype=jnp.float64)
-        rows = jnp.concatenate([ROWS] * 3).astype(jnp.float64)  # the closed form
-        assert len(rows) >= inference.CLOSED_FORM_ROWS
+        rows = ROWS.astype(jnp.float64)
         weights = jnp.array([1.0, 0.01])
 
         def cost(fn):

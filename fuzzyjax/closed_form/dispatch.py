@@ -11,10 +11,8 @@ predicate would run both branches. Either branch gives the grid's numbers (the c
 form to rounding).
 
 Reverse mode goes through ``jax.custom_vjp``, whose forward pass is the choice made
-on the rows as the caller wrote them (one row under vmap: the grid pass), recomputed
-in the backward pass: values and gradients under ``jax.grad`` are those of the grid
-pass (to rounding: under vmap the unbatched parameters' cotangents are summed over
-the batch at the end).
+on the rows as the caller wrote them (one row under vmap: the grid pass): values and
+gradients under ``jax.grad`` are those of ``evaluate`` without this module.
 """
 
 from __future__ import annotations
@@ -29,7 +27,7 @@ from ..system import FuzzySystem
 from .envelope import guard, guarded
 
 
-def outputs(system: FuzzySystem, params, rows, run, min_rows: int):
+def outputs(system: FuzzySystem, params, rows, run, min_rows: tuple):
     """``run(system, params, rows, closed)`` with ``closed`` chosen on the batch.
 
     Args:
@@ -39,13 +37,13 @@ def outputs(system: FuzzySystem, params, rows, run, min_rows: int):
         run: ``(system, params, rows, closed) -> outputs (B, n_outputs)``, the grid
             pass (``closed=False``) or the closed form where it applies (static,
             hashable).
-        min_rows: the batch (every vmapped axis counted) from which the closed form
-            is taken.
+        min_rows: ``(plain, vmapped)``: the batch from which the closed form is
+            taken, outside any vmap and under vmap (every vmapped axis counted).
     """
     return _differentiable(system, run, min_rows)(params, rows)
 
 
-def _choose(system, run, min_rows: int, levels: tuple, params, x):
+def _choose(system, run, min_rows: tuple, levels: tuple, params, x):
     """The outputs of ``x`` under the vmapped axes ``levels``.
 
     ``levels``: per vmapped axis, outermost first, ``(size, treedef, params'
@@ -66,7 +64,7 @@ def _choose(system, run, min_rows: int, levels: tuple, params, x):
         return nested(lambda p, r: run(system, p, r, closed))(params, x)
 
     batch = math.prod(size for size, *_ in levels) * x.shape[-2]
-    if batch < min_rows:
+    if batch < min_rows[1 if levels else 0]:
         return branch(False)
     if not guarded(system):
         return branch(True)
@@ -75,7 +73,7 @@ def _choose(system, run, min_rows: int, levels: tuple, params, x):
 
 
 @lru_cache(maxsize=256)
-def _batched(system, run, min_rows: int, levels: tuple):
+def _batched(system, run, min_rows: tuple, levels: tuple):
     """``_choose`` under ``levels``, whose batching rule adds the new vmapped axis
     to the batch it counts."""
 
@@ -94,12 +92,8 @@ def _batched(system, run, min_rows: int, levels: tuple):
 
 
 @lru_cache(maxsize=256)
-def _differentiable(system, run, min_rows: int):
-    """``_batched`` outside any vmap, differentiated as the choice on the given rows.
-
-    The backward pass recomputes that choice's forward pass from the inputs: saved
-    from the forward pass instead, its residuals (the sampled output sets among
-    them) would be stacked at every step of a rollout."""
+def _differentiable(system, run, min_rows: tuple):
+    """``_batched`` outside any vmap, differentiated as the choice on the given rows."""
     plain = partial(_choose, system, run, min_rows, ())
 
     @jax.custom_vjp
@@ -107,10 +101,10 @@ def _differentiable(system, run, min_rows: int):
         return _batched(system, run, min_rows, ())(params, rows)
 
     def forward(params, rows):
-        return plain(params, rows), (params, rows)
+        return jax.vjp(plain, params, rows)
 
-    def backward(inputs, cotangent):
-        return jax.vjp(plain, *inputs)[1](cotangent)
+    def backward(pullback, cotangent):
+        return pullback(cotangent)
 
     choice.defvjp(forward, backward)
     return choice
