@@ -8,8 +8,8 @@ controller in a Python loop (a short run, scaled to 3000 steps), and the ratios.
 
 Also measured, to show where the time goes: the rollout machinery alone (CLIK in
 place of the fuzzy controller) and ``fuzzyjax.evaluate`` alone on one step's batch.
-The path each output takes is printed (a rollout evaluates one row per step: on
-the grid alone, in closed form when vmapped over controllers and paths).
+The path each output takes is printed (a rollout evaluates one row per step, on the
+grid).
 
     python benchmarks/rollout.py            # the full run (a few minutes on 2 cores)
     python benchmarks/rollout.py --quick    # 1 and 64 controllers, short peer run
@@ -39,7 +39,7 @@ from peers import skfuzzy_controller  # noqa: E402
 import dynamics as dyn  # noqa: E402
 import fuzzyjax as fj  # noqa: E402
 from dynamics import controllers as ctl  # noqa: E402
-from fuzzyjax import closed_form, inference  # noqa: E402
+from fuzzyjax import closed_form  # noqa: E402
 
 SIZES = (1, 64, 1000, 4096)
 GOAL_STEPS_PER_SECOND = 3e6
@@ -47,14 +47,12 @@ GOAL_COMPILE_SECONDS = 2.0
 
 
 def path_of(system) -> str:
-    """The path of each output. One controller step is one row: a single rollout
-    evaluates it on the grid; vmapped over controllers and paths, ``fj.evaluate``
-    counts the whole batch and takes the closed form where it applies from
-    ``inference.CLOSED_FORM_VMAPPED_ROWS`` rows."""
-    batched = f"closed form from {inference.CLOSED_FORM_VMAPPED_ROWS} vmapped rows"
+    """The path of each output: one controller step is one row under vmap, which
+    ``fj.evaluate`` takes on the grid (the closed form starts at
+    ``inference.CLOSED_FORM_ROWS`` rows)."""
     return ", ".join(
-        f"{v.name}: {batched if closed_form.reach(system, o) else 'grid pass'}"
-        f" (one rollout: grid pass)"
+        f"{v.name}: grid pass (closed form in reach: "
+        f"{'yes' if closed_form.reach(system, o) else 'no'})"
         for o, v in enumerate(system.outputs)
     )
 

@@ -51,12 +51,9 @@ from .system import FuzzySystem, Params
 # Rows per chunk for large batches: the (chunk, terms, grid) work stays in cache.
 CHUNK = 2048
 # Batches from this many rows take the closed-form centroid where it applies: it
-# costs far fewer flops per row, but its program takes longer to compile, and on
-# one row it is slower than the grid pass. Under vmap (a rollout over controllers
-# and paths evaluates one row per step) every vmapped axis counts, and the closed
-# form starts at CLOSED_FORM_VMAPPED_ROWS (closed_form.dispatch).
+# costs far fewer flops per row, but its program takes longer to compile, and on a
+# few rows (one controller step under vmap) it is no faster than the grid pass.
 CLOSED_FORM_ROWS = 512
-CLOSED_FORM_VMAPPED_ROWS = 4
 
 
 def _check_input(system: FuzzySystem, x):
@@ -291,10 +288,6 @@ def _chunked(fn, x, chunk: int = CHUNK):
     return out.reshape(n_chunks * chunk, *out.shape[2:])[:B]
 
 
-def _rows(system: FuzzySystem, params: Params, rows, closed: bool):
-    return _chunked(partial(_evaluate_rows, system, params, closed=closed), rows)
-
-
 @jax.jit
 def evaluate(system: FuzzySystem, params: Params, x):
     """Crisp outputs of ``system`` with ``params`` at inputs ``x``.
@@ -330,12 +323,19 @@ def evaluate(system: FuzzySystem, params: Params, x):
     batch = x.shape[:-1]
     rows = x.reshape(-1, x.shape[-1])
 
-    # The closed form where the static structure and the batch (every vmapped axis
-    # counted) allow it; with max aggregation the traced parameters must also keep
-    # their order, else the grid (the same numbers).
-    y = closed_form.outputs(
-        system, params, rows, _rows, (CLOSED_FORM_ROWS, CLOSED_FORM_VMAPPED_ROWS)
-    )
+    def run(closed: bool):
+        return _chunked(partial(_evaluate_rows, system, params, closed=closed), rows)
+
+    # The closed form where the static structure (and the batch size) allows it; with
+    # max aggregation the traced parameters must also keep their order, else the grid
+    # (the same numbers).
+    guard = closed_form.guard(system, params)
+    if rows.shape[0] < CLOSED_FORM_ROWS:
+        y = run(False)
+    elif guard is None:
+        y = run(True)
+    else:
+        y = jax.lax.cond(guard, lambda: run(True), lambda: run(False))
     return y.reshape(*batch, len(system.outputs))
 
 

@@ -7,10 +7,8 @@ set as a sum of such pieces and decides when that is exact. ``fuzzyjax.evaluate`
 this path wherever ``reach`` allows it; the result is the grid's, to rounding.
 """
 
-from .dispatch import outputs as outputs
 from .envelope import centroid as centroid
 from .envelope import guard as guard
-from .envelope import guarded as guarded
 from .envelope import in_order as in_order
 from .envelope import moments as moments
 from .envelope import reach as reach

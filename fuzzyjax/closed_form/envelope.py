@@ -178,21 +178,16 @@ def in_order(system: FuzzySystem, params: Params, o: int):
     return jnp.asarray(_neighbour_only([r for r, _ in flanks], [f for _, f in flanks]))
 
 
-def guarded(system: FuzzySystem) -> bool:
-    """Whether ``guard`` is traced (an output in reach with ``max``; static)."""
-    return system.aggregation == "max" and any(
-        reach(system, o) for o in range(len(system.outputs))
-    )
-
-
 def guard(system: FuzzySystem, params: Params):
     """The traced condition under which the closed form is exact, or ``None`` where
     the static structure alone decides (no output in reach with ``max``)."""
-    if not guarded(system):
+    if system.aggregation != "max":
         return None
-    outputs = [o for o in range(len(system.outputs)) if reach(system, o)]
-    ok = in_order(system, params, outputs[0])
-    for o in outputs[1:]:
+    guarded = [o for o in range(len(system.outputs)) if reach(system, o)]
+    if not guarded:
+        return None
+    ok = in_order(system, params, guarded[0])
+    for o in guarded[1:]:
         ok = ok & in_order(system, params, o)
     return ok
 
