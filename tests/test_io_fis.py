@@ -294,3 +294,12 @@ def test_rule_weights_are_clipped_as_evaluate_clips_them():
     params = params._replace(rule_weights=params.rule_weights.at[0].set(1.5))
     loaded, _ = fisio.loads(fisio.dumps(system, params))
     assert loaded.rules[0].weight == 1.0
+
+
+def test_a_check_of_the_whole_system_names_the_variable_s_section():
+    # A Mamdani output without width is refused by the system, not by its section:
+    # the error still names the line of the output it is about, not the file whole.
+    text = HAND_WRITTEN_MAMDANI.replace("Range=[0 30]", "Range=[0 0]")
+    e = error_of(text)
+    assert "no width to defuzzify over" in e.reason
+    assert e.line == line_of(text, "[Output1]")

@@ -389,3 +389,11 @@ def test_nothing_half_loaded_and_file_errors_name_the_path(tmp_path):
     path.write_text(HAND_WRITTEN.replace("Gaussian 10.000 1.500", "Gaussian 10"))
     with pytest.raises(FormatError, match=r"broken\.fll, line 11: term 'excellent'"):
         load_fll(path)
+
+
+def test_a_check_of_the_whole_system_names_the_variable_s_block():
+    # Refused by the system, not by its block: the error names the output's line.
+    text = HAND_WRITTEN.replace("range: 0.000 30.000", "range: 0 0")
+    e = error_of(text)
+    assert "no width to defuzzify over" in e.reason
+    assert e.line == line_of(text, "OutputVariable: tip")

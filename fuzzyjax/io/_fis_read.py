@@ -338,7 +338,16 @@ class _Reader(_Grammar):
                 **methods,
             )
         except ValueError as e:
-            self.fail(None, str(e))
+            self.fail(self.line_of(str(e), system, inputs, outputs), str(e))
+
+    def line_of(self, message: str, system, inputs, outputs) -> int:
+        """The line of a check of the whole system: the section of the first
+        variable its message names, else [System]."""
+        for label, variables in (("input", inputs), ("output", outputs)):
+            for k, v in enumerate(variables):
+                if repr(v.name) in message:
+                    return self.section(label, k + 1).line
+        return system.line
 
     def grid(self, resolution, grid, kind):
         if kind == "sugeno":  # no output grid: keep the system's defaults

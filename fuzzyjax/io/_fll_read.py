@@ -249,7 +249,12 @@ class _Reader(_Variables):
                 **methods,
             )
         except ValueError as e:
-            self.fail(None, str(e))
+            # A check of the whole system: the block of the first variable it names,
+            # else the first line of the engine.
+            message = str(e)
+            pairs = zip((*inputs, *outputs), (*in_blocks, *out_blocks), strict=True)
+            named = [b.line for v, b in pairs if repr(v.name) in message]
+            self.fail((named or [(engines or self.blocks)[0].line])[0], message)
 
     def restore_names(self, in_blocks, inputs, out_blocks, outputs, rules):
         """Variables, terms and rules under the names ``save_fll`` kept in comments
