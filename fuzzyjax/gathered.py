@@ -150,8 +150,8 @@ def by_rows(system: FuzzySystem) -> bool:
 def _rule_order(system: FuzzySystem) -> np.ndarray:
     """Static: the rules sorted by their item of the first output (stable)."""
     if not system.outputs:
-        return np.arange(system.n_rules)
-    return np.argsort(_segments(system, 0), kind="stable")
+        return np.arange(system.n_rules, dtype=np.int32)
+    return np.argsort(_segments(system, 0), kind="stable").astype(np.int32)
 
 
 def _activations_by_rows(system: FuzzySystem, inputs: dict, weights, x):
