@@ -29,6 +29,7 @@ from ._fis_grammar import _MF_VALUE, _RULE, _Grammar, _Section
 from .common import (
     carried_hedges,
     first_repeat,
+    line_naming,
     read_source,
     text_of,
 )
@@ -338,16 +339,11 @@ class _Reader(_Grammar):
                 **methods,
             )
         except ValueError as e:
-            self.fail(self.line_of(str(e), system, inputs, outputs), str(e))
-
-    def line_of(self, message: str, system, inputs, outputs) -> int:
-        """The line of a check of the whole system: the section of the first
-        variable its message names, else [System]."""
-        for label, variables in (("input", inputs), ("output", outputs)):
-            for k, v in enumerate(variables):
-                if repr(v.name) in message:
-                    return self.section(label, k + 1).line
-        return system.line
+            sections = [self.section("input", k + 1) for k in range(len(inputs))]
+            sections += [self.section("output", k + 1) for k in range(len(outputs))]
+            lines = [s.line for s in sections]
+            where = line_naming(str(e), (*inputs, *outputs), lines, system.line)
+            self.fail(where, str(e))
 
     def grid(self, resolution, grid, kind):
         if kind == "sugeno":  # no output grid: keep the system's defaults

@@ -17,6 +17,7 @@ from ._fll_variables import _Variables
 from .common import (
     carried_hedges,
     first_repeat,
+    line_naming,
     parse_number,
     read_source,
     text_of,
@@ -249,12 +250,9 @@ class _Reader(_Variables):
                 **methods,
             )
         except ValueError as e:
-            # A check of the whole system: the block of the first variable it names,
-            # else the first line of the engine.
-            message = str(e)
-            pairs = zip((*inputs, *outputs), (*in_blocks, *out_blocks), strict=True)
-            named = [b.line for v, b in pairs if repr(v.name) in message]
-            self.fail((named or [(engines or self.blocks)[0].line])[0], message)
+            lines = [b.line for b in (*in_blocks, *out_blocks)]
+            first = (engines or self.blocks)[0].line
+            self.fail(line_naming(str(e), (*inputs, *outputs), lines, first), str(e))
 
     def restore_names(self, in_blocks, inputs, out_blocks, outputs, rules):
         """Variables, terms and rules under the names ``save_fll`` kept in comments

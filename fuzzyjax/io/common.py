@@ -234,6 +234,13 @@ def maximum_as(defuzzifier: str, universe, meaning: str) -> str | None:
     return None
 
 
+def line_naming(message: str, variables, lines, default: int) -> int:
+    """The line of a check of the whole system: that of the first of ``variables``
+    (at ``lines``) whose quoted name ``message`` holds, else ``default``."""
+    pairs = zip(variables, lines, strict=True)
+    return next((n for v, n in pairs if repr(v.name) in message), default)
+
+
 def first_repeat(names) -> tuple[int, int] | None:
     """``(k, j)`` for the first name at position ``k`` that repeats position ``j``."""
     seen: dict = {}
