@@ -118,19 +118,20 @@ def _scan(
     )
 
 
-def _run(
-    plant,
-    controller,
-    params,
-    plant_params,
-    reference,
-    dt,
-    state0,
-    noise,
-    key,
-    truncate,
-    full,
-):
+OPTIONS = ("plant_params", "reference", "dt", "state0", "noise", "key", "truncate")
+
+
+def _run(plant, controller, params, full, options: dict):
+    unknown = sorted(set(options) - set(OPTIONS))
+    if unknown:
+        name = "closed_loop" if full else "closed_loop_cost"
+        raise TypeError(
+            f"{name} got unexpected keyword argument(s) {unknown}; its keywords are "
+            f"{list(OPTIONS)}"
+        )
+    plant_params, reference, dt, state0, noise, key, truncate = (
+        options.get(k) for k in OPTIONS
+    )
     if isinstance(reference, Path):  # a path's rows, and its step by default
         check_path(reference)
         dt = reference.dt if dt is None else dt
@@ -140,52 +141,19 @@ def _run(
         reference = plant.reference() if reference is None else reference
         state0 = plant.initial_state() if state0 is None else state0
         dt = plant.dt if dt is None else dt
-    check(
-        plant,
-        controller,
-        params,
-        plant_params,
-        reference,
-        dt,
-        state0,
-        noise,
-        key,
-        truncate,
-    )
+    args = (plant_params, reference, dt, state0, noise, key)
+    check(plant, controller, params, *args, truncate)
     leaves = jax.tree.leaves(state0)
     dtype = jnp.result_type(*[jnp.asarray(x) for x in leaves])
     if not jnp.issubdtype(dtype, jnp.floating):
         dtype = jnp.result_type(float)
     state0 = jax.tree.map(lambda x: jnp.asarray(x, dtype), state0)
     dt = jnp.asarray(dt, dtype)
-    return _scan(
-        plant,
-        controller,
-        params,
-        plant_params,
-        reference,
-        dt,
-        state0,
-        noise,
-        key,
-        truncate,
-        full,
-    )
+    args = (plant_params, reference, dt, state0, noise, key)
+    return _scan(plant, controller, params, *args, truncate, full)
 
 
-def closed_loop(
-    plant,
-    controller,
-    params,
-    *,
-    plant_params=None,
-    reference=None,
-    dt=None,
-    state0=None,
-    noise: noise_.Noise | None = None,
-    key=None,
-    truncate: int | None = None,
-) -> Run:
+def closed_loop(plant, controller, params, **options) -> Run:
     """Simulate ``controller`` on ``plant`` and return every trace.
 
     Args:
@@ -194,6 +162,8 @@ def closed_loop(
             reference_row) -> command``, e.g. ``plant.fuzzy_controller(system)[0]``;
             static.
         params: the controller's parameters (a pytree; traced).
+
+    Keyword args (all optional):
         plant_params: the plant's parameters; default ``plant.init_params()``.
         reference: per-step reference (leaves with a leading axis ``N``, or a
             ``dynamics.Path`` for the robot); default ``plant.reference()``.
@@ -210,35 +180,12 @@ def closed_loop(
         ValueError: a bad plant, controller, reference, state, ``dt``, noise or
             truncation, or a controller whose command does not have
             ``plant.command_shape``; in Python, before anything is traced.
+        TypeError: a keyword other than those above.
     """
-    return _run(
-        plant,
-        controller,
-        params,
-        plant_params,
-        reference,
-        dt,
-        state0,
-        noise,
-        key,
-        truncate,
-        True,
-    )
+    return _run(plant, controller, params, True, options)
 
 
-def closed_loop_cost(
-    plant,
-    controller,
-    params,
-    *,
-    plant_params=None,
-    reference=None,
-    dt=None,
-    state0=None,
-    noise: noise_.Noise | None = None,
-    key=None,
-    truncate: int | None = None,
-):
+def closed_loop_cost(plant, controller, params, **options):
     """The closed-loop cost: the RMS of ``plant.error`` over the run.
 
     The same loop as ``closed_loop`` with nothing stored per step: the form a tuner
@@ -247,16 +194,4 @@ def closed_loop_cost(
     Returns:
         A scalar, in the unit of the plant's error.
     """
-    return _run(
-        plant,
-        controller,
-        params,
-        plant_params,
-        reference,
-        dt,
-        state0,
-        noise,
-        key,
-        truncate,
-        False,
-    )
+    return _run(plant, controller, params, False, options)

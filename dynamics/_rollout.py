@@ -94,31 +94,9 @@ def _checked_scan(
     _check(controller, path, pose0, robot, integrator)
     plant = RobotPlant(integrator=integrator)
     pose0 = jnp.asarray(pose0, path.samples.position.dtype)
-    closed_loop_.check(
-        plant,
-        controller,
-        params,
-        robot,
-        path.samples,
-        path.dt,
-        pose0,
-        noise,
-        key,
-        truncate,
-    )
-    out = _scan(
-        plant,
-        controller,
-        params,
-        robot,
-        path.samples,
-        path.dt,
-        pose0,
-        noise,
-        key,
-        truncate,
-        full,
-    )
+    args = (robot, path.samples, path.dt, pose0, noise, key)
+    closed_loop_.check(plant, controller, params, *args, truncate)
+    out = _scan(plant, controller, params, *args, truncate, full)
     if not full:
         return out
     return Trajectory(

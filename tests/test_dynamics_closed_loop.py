@@ -36,6 +36,13 @@ def test_the_robot_plant_through_closed_loop_is_the_rollout():
     assert ((w == 0) | (w >= 1.5)).all() and (w == 0).any()
 
 
+def test_an_unknown_keyword_of_the_closed_loop_is_named():
+    plant = dyn.plants.make("robot", ["duration=2"])
+    for run in (dyn.closed_loop, dyn.closed_loop_cost):
+        with pytest.raises(TypeError, match=rf"{run.__name__} got .*\['nosie'\]"):
+            run(plant, CLIK, CLIK_PARAMS, nosie=None)
+
+
 def test_plant_options_by_name():
     assert set(dyn.plants.PLANTS) >= {"robot"}
     plant = dyn.plants.make("robot", ["dt=0.02", "integrator=exact", "phi0=-1e-1"])
