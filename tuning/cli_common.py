@@ -127,13 +127,9 @@ def names(text: str) -> tuple[str, ...]:
     return tuple(p.strip() for p in text.split(",") if p.strip())
 
 
-def tune_options(a) -> dict:
-    """``tuning.tune`` keywords from the flags."""
-    from .rule_search import RuleSearch
-
-    ga = None
-    if a.ga:
-        ga = RuleSearch(a.ga_population, a.ga_generations, float(a.ga_penalty))
+def search_options(a) -> dict:
+    """The ``tuning.tune`` keywords every tuning command maps the same way: the
+    swarm, the refinement and the checkpoint in ``--out``."""
     return dict(
         key=a.seed,
         particles=a.particles,
@@ -144,11 +140,20 @@ def tune_options(a) -> dict:
         optimizer=a.optimizer,
         learning_rate=a.learning_rate,
         clip_norm=a.clip_norm,
-        ga=ga,
         checkpoint=Path(a.out) / CHECKPOINT,
         resume=a.resume,
-        progress=None if a.no_progress else print_progress,
     )
+
+
+def tune_options(a) -> dict:
+    """``tuning.tune`` keywords from the flags."""
+    from .rule_search import RuleSearch
+
+    ga = None
+    if a.ga:
+        ga = RuleSearch(a.ga_population, a.ga_generations, float(a.ga_penalty))
+    progress = None if a.no_progress else print_progress
+    return dict(search_options(a), ga=ga, progress=progress)
 
 
 def print_progress(stage, done, total, best):

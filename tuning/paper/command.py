@@ -35,6 +35,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ..cli_common import CHECKPOINT as CHECKPOINT
 from ..options import (
     SEED,
     Parser,
@@ -49,7 +50,6 @@ from .controllers import CONTROLLERS
 from .rules import GA_ELITISM as GA_ELITISM
 
 DEFAULT_OUT = "runs/tuning"
-CHECKPOINT = "checkpoint.npz"
 # The options that change the result; a resumed run must have the same ones.
 RESULT_OPTIONS = (
     "controller",

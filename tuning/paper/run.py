@@ -21,6 +21,7 @@ import jax
 import numpy as np
 
 from .. import checkpoint
+from ..cli_common import search_options
 from ..options import UsageError
 from ..tune import TuneResult, tune
 from . import objectives, outputs
@@ -148,25 +149,15 @@ def tune_controller(args, progress=None) -> TuneResult:
     return tune(
         space,
         cost,
-        key=args.seed,
-        particles=args.particles,
-        iterations=args.iterations,
-        refine_steps=args.refine_steps,
-        optimizer=args.optimizer,
-        learning_rate=args.learning_rate,
-        clip_norm=args.clip_norm,
+        **search_options(args),
         refine_patience=args.refine_patience or None,
         normalize=False,
-        topology=args.topology,
         seed_points=s.seed_points,
         initial=None,
         refine_cost=objectives.with_truncation(cost, args.truncate or None),
         ga=ga,
         ga_key=args.seed + 1,
-        checkpoint=Path(args.out) / CHECKPOINT,
-        resume=args.resume,
         progress=progress,
-        chunk=args.chunk,
         settings=config_of(args),
     )
 
