@@ -360,6 +360,11 @@ def membership(shape: str, x, params):
     return spec.function(x, *(params[i] for i in range(len(spec.parameters))))
 
 
+# ``membership`` compiled once per shape and argument shapes: sampling terms on a grid
+# outside a traced program (plots, the C export's tables) in one call, not op by op.
+compiled_membership = jax.jit(membership, static_argnums=0)
+
+
 def discrete(x, points):
     """fuzzylite's Discrete: linear interpolation between the points ``(x_k, y_k)``
     of ``points = (x1, y1, ..., xn, yn)`` (``x_k`` non-decreasing), ``y1`` up to

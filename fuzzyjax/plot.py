@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from .inference import evaluate
-from .membership import membership
+from .membership import compiled_membership
 from .system import FuzzySystem, Params
 
 
@@ -34,7 +34,9 @@ def plot_variable(variable, term_params: dict, ax=None, samples: int = 721):
     z = np.linspace(*variable.universe, samples)
     for t in variable.terms:
         if t.shape not in ("constant", "linear"):
-            mu = np.asarray(membership(t.shape, z, np.asarray(term_params[t.name])))
+            mu = np.asarray(
+                compiled_membership(t.shape, z, np.asarray(term_params[t.name]))
+            )
             (line,) = ax.plot(z, mu, label=t.label)
             peak = z[np.argmax(mu)]
             ax.annotate(t.label, (peak, 1.02), ha="center", color=line.get_color())

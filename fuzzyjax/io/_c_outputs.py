@@ -16,7 +16,7 @@ import numpy as np
 from .. import defuzzify as dz
 from .. import firing, log_firing
 from ..inference import output_grid
-from ..membership import bounded_ratio, membership
+from ..membership import bounded_ratio, compiled_membership
 from . import _c_names as names
 from ._c_terms import CType
 
@@ -347,13 +347,12 @@ class OutputWriter:
 
 # Membership on a padded grid, compiled once per shape and size (the samples are the
 # same elementwise operations as in ``fj.evaluate``; the padding is cut off).
-_membership = jax.jit(membership, static_argnums=0)
 
 
 def _sample(shape, z, params):
     size = -(-len(z) // 256) * 256
     padded = np.concatenate([z, np.full(size - len(z), z[-1], z.dtype)])
-    return np.asarray(_membership(shape, padded, params))[: len(z)]
+    return np.asarray(compiled_membership(shape, padded, params))[: len(z)]
 
 
 def sample_output_sets(system, params, ctype: CType):

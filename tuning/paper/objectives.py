@@ -305,8 +305,10 @@ def path_costs(objective, decision):
 
 
 @jax.jit
+@jax.jit
 def trajectories(objective, params):
-    """Poses ``(num_paths, N, 3)`` of the controller with ``params`` on the paths."""
+    """Poses ``(num_paths, N, 3)`` of the controller with ``params`` on the paths,
+    jitted (one compilation for every ``params`` of one structure)."""
     return jax.vmap(lambda p: dyn.rollout(objective.controller, params, p).pose)(
         objective.paths
     )
