@@ -35,11 +35,16 @@ take their upper degree and from which their lower one (the reverse for ``y_r``)
   switch point repeats (a handful of iterations);
 - ``"eiasc"``: the enhanced iterative algorithm with stop condition, which moves the
   switch point one sample at a time from the end and stops at the first fixed point;
-- ``"exhaustive"``: every switch point at once from cumulative sums (no loop).
+- ``"exhaustive"``: the extreme centroids over every switch point, without a loop:
+  Karnik and Mendel's switch-point condition is false on one side of the optimum
+  and true on the other, so it is evaluated at the starts of blocks of about
+  ``sqrt(G)`` samples (from the blocks' sums of the gap ``upper - lower``) and then
+  at every sample of the one block that holds the switch point.
 
 On the paper controller's 201-point grids Karnik-Mendel takes 3 to 5 iterations and
 EIASC about 90 (EIASC is at its best with a few points, such as rule centroids);
-all three give the same interval.
+all three give the same interval. Under ``vmap`` (a rollout's rows) the exhaustive
+search is the fastest: a loop's rows wait for the slowest one.
 
 The loops (``jax.lax.while_loop``) only *find* the switch point, on values with the
 gradient stopped; the centroid is then recomputed from it outside the loop. The

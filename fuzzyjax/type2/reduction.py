@@ -3,10 +3,12 @@ embedded type-1 set, by Karnik-Mendel, EIASC or every switch point at once."""
 
 from __future__ import annotations
 
+import math
 from functools import partial
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from .. import defuzzify as dz
 from .. import operators as op
@@ -77,24 +79,98 @@ def _eiasc_switch(z, lower, upper, limit: int):
     return s, it
 
 
-def _exhaustive_switch(z, lower, upper, limit: int):
-    """Every switch point at once: cumulative sums give the centroid of each
-    embedded set of the family, and the smallest is taken. One row."""
-    del limit
-    zero = jnp.zeros((1,), z.dtype)
-
-    def prefix(a):
-        return jnp.concatenate([zero, jnp.cumsum(a)])
-
-    # Samples below s on the upper bound, from s on the lower one, s = 0..G.
-    num = prefix(z * upper) + jnp.sum(z * lower) - prefix(z * lower)
-    den = prefix(upper) + jnp.sum(lower) - prefix(lower)
-    ok = den > dz.EMPTY
-    y = jnp.where(ok, num / jnp.where(ok, den, 1.0), jnp.inf)
-    return jnp.argmin(y).astype(jnp.int32), jnp.int32(z.shape[0] + 1)
+def _blocks(G: int):
+    """Block size ``n`` (about ``sqrt(G)``), block count ``m`` (``m * n >= G``) and
+    the switch points at the blocks' starts and the end, ``(m + 1,)``."""
+    n = max(math.isqrt(max(G - 1, 0)) + 1, 2)
+    m = -(-G // n)
+    return n, m, np.minimum(np.arange(m + 1) * n, G)
 
 
-_SWITCH = {"km": _km_switch, "eiasc": _eiasc_switch, "exhaustive": _exhaustive_switch}
+def _within(a, n: int, m: int, block):
+    """Block ``block`` (an index array of the batch shape) of ``a`` ``(..., m * n)``:
+    shape ``(..., n)``."""
+    blocks = a.reshape(*a.shape[:-1], m, n)
+    return jnp.take_along_axis(blocks, block[..., None, None], axis=-2)[..., 0, :]
+
+
+def _exhaustive_switch_points(lower, upper, z):
+    """The switch points of the smallest and the largest centroid over every
+    switch point, found in two levels from sums of the gap ``upper - lower``.
+
+    With ``y(s)`` the centroid of the embedded set whose samples below ``s`` take
+    their upper degree, ``y(s + 1)`` lies between ``y(s)`` and ``z_s``, so Karnik
+    and Mendel's condition ``z_s >= y(s)`` is false below the minimum's switch
+    point and true from it on; for ``y_r`` (the samples from ``s`` on take the
+    upper degree) ``z_(s-1) <= y(s)`` is true up to the maximum's switch point and
+    false after it. Each condition is evaluated at the blocks' starts (from the
+    blocks' sums), which places the switch point in one block of about
+    ``sqrt(G)`` samples, and then at every sample of that block: where it changes
+    is the minimum (maximum) over all switch points, with no loop and no scan.
+    ``z`` is broadcast to the sets' shape.
+    """
+    G = lower.shape[-1]
+    n, m, starts = _blocks(G)
+    gap = upper - lower
+    pad = [(0, 0)] * (gap.ndim - 1) + [(0, m * n - G)]
+    g0, g1 = jnp.pad(gap, pad), jnp.pad(z * gap, pad)
+    exact = jax.lax.Precision.HIGHEST
+    sums = jnp.stack([g0, g1]).reshape(2, *gap.shape[:-1], m, n).sum(-1)
+    # Sums of the blocks before each start and from it on (sums of non-negative
+    # terms: no cancellation, so an empty tail is exactly 0).
+    order = np.arange(m)[:, None] < np.arange(m + 1)[None, :]
+    p0, p1 = jnp.matmul(sums, order.astype(gap.dtype), precision=exact)
+    r0, r1 = jnp.matmul(sums, (~order).astype(gap.dtype), precision=exact)
+    den0 = jnp.sum(lower, axis=-1, keepdims=True)
+    num0 = jnp.sum(z * lower, axis=-1, keepdims=True)
+    t = np.arange(n)
+    before_t = (t[:, None] < t[None, :]).astype(gap.dtype)  # sample i before s
+
+    def stage(block, tail: bool):
+        """Sums of the samples before ``s = start + t`` (``tail``: from ``s`` on),
+        ``t < n``, in block ``block``, and ``s``."""
+        if tail:
+            sums, inner = (r0, r1), 1.0 - before_t
+            block_sums = [
+                jnp.take_along_axis(r, block[..., None] + 1, -1) for r in sums
+            ]
+        else:
+            sums, inner = (p0, p1), before_t
+            block_sums = [jnp.take_along_axis(p, block[..., None], -1) for p in sums]
+        q0, q1 = (
+            q + jnp.matmul(_within(g, n, m, block), inner, precision=exact)
+            for q, g in zip(block_sums, (g0, g1), strict=True)
+        )
+        return q0, q1, (block * n)[..., None] + t
+
+    def point(s):  # z at the samples s (clipped to the grid)
+        return jnp.take_along_axis(z, jnp.clip(s, 0, G - 1), -1)
+
+    def low(q0, q1, s):  # z_s >= y(s), for y_l
+        s = jnp.broadcast_to(s, q0.shape)
+        den, num = den0 + q0, num0 + q1
+        return (s >= G) | ((den > dz.EMPTY) & (num <= point(s) * den))
+
+    def high(q0, q1, s):  # z_(s-1) <= y(s), for y_r
+        s = jnp.broadcast_to(s, q0.shape)
+        den, num = den0 + q0, num0 + q1
+        holds = (den > dz.EMPTY) & (point(s - 1) * den <= num)
+        return (s <= 0) | ((s <= G) & holds)
+
+    # y_l: the first start where the condition holds closes the block before it.
+    before = jnp.sum(~low(p0, p1, starts), -1, dtype=jnp.int32)
+    block = jnp.maximum(before - 1, 0)
+    left = jnp.sum(~low(*stage(block, False)), -1, dtype=jnp.int32)
+    left = jnp.where(before > 0, block * n + left, 0)
+    # y_r: the last start where the condition holds opens the switch point's block.
+    upto = jnp.sum(high(r0, r1, starts), -1, dtype=jnp.int32)
+    block = jnp.minimum(upto - 1, m - 1)
+    right = jnp.sum(high(*stage(block, True)), -1, dtype=jnp.int32) - 1
+    right = jnp.where(upto > m, G, block * n + right)
+    return left.astype(jnp.int32), right.astype(jnp.int32)
+
+
+_SWITCH = {"km": _km_switch, "eiasc": _eiasc_switch}
 
 
 def _weights(lower, upper, s, right: bool = False):
@@ -115,6 +191,10 @@ def _switch_points(lower, upper, z, method: str, limit: int):
     z = jnp.broadcast_to(z, lower.shape)
     G = lower.shape[-1]
     batch = lower.shape[:-1]
+    if method == "exhaustive":
+        s_left, s_right = _exhaustive_switch_points(lower, upper, z)
+        count = jnp.full(batch, G + 1, jnp.int32)
+        return s_left, s_right, count, count
 
     def rows(a, b):
         return jnp.stack([a, b]).reshape(-1, G)
