@@ -19,6 +19,7 @@ norms).
 from __future__ import annotations
 
 from functools import lru_cache
+from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -105,7 +106,7 @@ def side_by_side(system: FuzzySystem, inputs: dict, x):
     return table.degrees(system, inputs, x), table.clause_columns(system)
 
 
-def _fold(system: FuzzySystem, columns: np.ndarray, is_or: np.ndarray, take):
+def fold(system: FuzzySystem, columns: np.ndarray, is_or: np.ndarray, take):
     """Every rule's (unweighted) strength: the fold of the clause table's columns,
     ``take(c)`` gathering column ``c``; ``is_or`` broadcasts against it."""
     strength = None
@@ -130,7 +131,7 @@ def rule_strengths(system: FuzzySystem, inputs: dict, weights, x):
     """Weighted firing strength of every rule, shape ``(B, R)`` (gathered form; the
     values of ``firing.rule_strengths``)."""
     flat, columns = side_by_side(system, inputs, x)
-    strength = _fold(
+    strength = fold(
         system,
         columns,
         system.tables.is_or,
@@ -154,57 +155,94 @@ def _rule_order(system: FuzzySystem) -> np.ndarray:
     return np.argsort(_segments(system, 0), kind="stable").astype(np.int32)
 
 
-def _activations_by_rows(system: FuzzySystem, inputs: dict, weights, x):
-    """``activations`` with the batch innermost: blocks of ``ROWS`` rows of the
-    degrees, transposed to ``(N, ROWS)``, so that a clause's gather takes whole rows
-    and the connective runs along the batch; per block the rules' strengths
-    ``(R, ROWS)`` (rules sorted by item) stay in cache and reduce at once to the
-    items' ``(n_items, ROWS)`` (where each rule is its own item, those are the
-    strengths)."""
-    flat, columns = side_by_side(system, inputs, x)
+class Sorted(NamedTuple):
+    """Static plan of the batch-innermost firing (``sorted_plan``): the rules sorted
+    by their item of the first output."""
+
+    order: np.ndarray  # sorted position -> rule
+    columns: np.ndarray  # the clause table, rows in that order
+    is_or: np.ndarray  # (R, 1)
+    segments: tuple  # per output, each sorted rule's item
+    sizes: tuple  # per output, its number of items
+    picks: tuple  # per output, the sorted positions of its items' (first) rules
+
+
+@lru_cache(maxsize=64)
+def sorted_plan(system: FuzzySystem) -> Sorted:
+    """The static tables of ``in_row_blocks``'s block functions."""
     order = _rule_order(system)
-    columns, is_or = columns[order], system.tables.is_or[order]
-    w = clipped_weights(weights)[jnp.asarray(order)][:, None]
-    segments = [_segments(system, o)[order] for o in range(len(system.outputs))]
-    sizes = [len(items_of(system, o)) for o in range(len(system.outputs))]
     position = np.argsort(order)  # rule -> its row in the sorted strengths
-    picks = [
-        position[[rules[0] for _, rules in items_of(system, o)]]
-        for o in range(len(system.outputs))
-    ]
-    B, N = flat.shape
+    outputs = range(len(system.outputs))
+    return Sorted(
+        order,
+        table.clause_columns(system)[order],
+        system.tables.is_or[order][:, None],
+        tuple(_segments(system, o)[order] for o in outputs),
+        tuple(len(items_of(system, o)) for o in outputs),
+        tuple(
+            position[[rules[0] for _, rules in items_of(system, o)]] for o in outputs
+        ),
+    )
+
+
+def reduce_sorted(system: FuzzySystem, plan: Sorted, o: int, values):
+    """Output ``o``'s items' ``(n_items, rows)`` from the sorted rules' ``(R, rows)``
+    values: a gather (each rule its own item) or one segment max / sum per item."""
+    if not _reduces(system):
+        p = plan.picks[o]
+        if np.array_equal(p, np.arange(len(plan.order))):
+            return values
+        return jnp.take(values, jnp.asarray(p), axis=0)
+    segment = plan.segments[o]
+    return _reduce(system, values, segment, sorted_=o == 0)[: plan.sizes[o]]
+
+
+def in_row_blocks(system: FuzzySystem, arrays: tuple, x, block):
+    """Per output, its items' ``(B, n_items)`` from ``block``, run on blocks of
+    ``ROWS`` rows of each of ``arrays`` (the side-by-side degrees, or values computed
+    from them outside the loop, each ``(B, N)``) transposed to ``(N, ROWS)``, so that
+    a clause's gather takes whole rows and the connectives run along the batch.
+    ``block`` returns a tuple with the ``(n_items, ROWS)`` of each output that has
+    items."""
+    B = x.shape[0]
     rows = min(ROWS, B)
     n_blocks = -(-B // rows)
-    flat = jnp.pad(flat, ((0, n_blocks * rows - B), (0, 0)))
-    blocks = flat.reshape(n_blocks, rows, N).transpose(0, 2, 1)
 
-    def block(values):  # (N, rows) -> per output (n_items, rows)
-        strength = _fold(
+    def blocked(flat):
+        flat = jnp.pad(flat, ((0, n_blocks * rows - B), (0, 0)))
+        return flat.reshape(n_blocks, rows, flat.shape[1]).transpose(0, 2, 1)
+
+    out = iter(jax.lax.map(block, tuple(blocked(a) for a in arrays)))
+    return tuple(
+        next(out).transpose(0, 2, 1).reshape(n_blocks * rows, n)[:B] if n else x[:, :0]
+        for n in sorted_plan(system).sizes
+    )
+
+
+def _activations_by_rows(system: FuzzySystem, inputs: dict, weights, x):
+    """``activations`` with the batch innermost (``in_row_blocks``): per block the
+    rules' strengths ``(R, ROWS)`` (rules sorted by item) stay in cache and reduce at
+    once to the items' ``(n_items, ROWS)`` (where each rule is its own item, those
+    are the strengths)."""
+    plan = sorted_plan(system)
+    w = clipped_weights(weights)[jnp.asarray(plan.order)][:, None]
+
+    def block(values):  # ((N, rows),) -> per output (n_items, rows)
+        (values,) = values
+        strength = fold(
             system,
-            columns,
-            is_or[:, None],
+            plan.columns,
+            plan.is_or,
             lambda column: jnp.take(values, column, axis=0),
         )
         strength = strength * w
-        if not _reduces(system):  # one rule per item: the items' rules, rows last
-            return tuple(
-                strength
-                if np.array_equal(p, np.arange(len(order)))
-                else jnp.take(strength, jnp.asarray(p), axis=0)
-                for p in picks
-                if len(p)
-            )
         return tuple(
-            _reduce(system, strength, segment, sorted_=o == 0)[:n]
-            for o, (segment, n) in enumerate(zip(segments, sizes, strict=True))
+            reduce_sorted(system, plan, o, strength)
+            for o, n in enumerate(plan.sizes)
             if n
         )
 
-    out = iter(jax.lax.map(block, blocks))
-    return tuple(
-        next(out).transpose(0, 2, 1).reshape(n_blocks * rows, n)[:B] if n else x[:, :0]
-        for n in sizes
-    )
+    return in_row_blocks(system, (table.degrees(system, inputs, x),), x, block)
 
 
 def activations(system: FuzzySystem, inputs: dict, weights, x):

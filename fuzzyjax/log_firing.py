@@ -20,6 +20,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from . import gathered
+from . import side_by_side as table
 from .firing import clipped_weights, items, preaggregates
 from .gathered import LARGE, combine, rule_strengths, side_by_side
 from .system import FuzzySystem
@@ -101,6 +103,98 @@ def _combine(system: FuzzySystem, o: int, relative):
     return relative @ jnp.asarray(mask.T, relative.dtype)
 
 
+def _log_or_minus_inf(v):
+    """``log(v)``, ``-inf`` where ``v <= 0`` (degrees are at most 1: a sum of such
+    logs is never NaN); finite gradients (``safe_log``'s)."""
+    return jnp.where(v > 0, safe_log(v), -jnp.inf)
+
+
+def _relative(total, peak=None):
+    """``exp(L - max L)`` along axis 0 (0 where ``L`` is ``-inf``), the largest log
+    held constant; ``peak``: that largest, if known."""
+    if peak is None:
+        peak = jnp.max(total, axis=0, keepdims=True)
+    peak = jax.lax.stop_gradient(jnp.where(jnp.isfinite(peak), peak, 0.0))
+    # exp(-inf) = 0, with derivative 0: no NaN where a rule does not fire
+    return jnp.exp(jnp.minimum(total - peak, 0.0))
+
+
+def _relative_by_rows(system: FuzzySystem, inputs: dict, weights, x):
+    """``relative_activations`` of a large rule base, batch innermost
+    (``gathered.in_row_blocks``): the degrees' logs (``-inf`` for 0) taken once,
+    then per block of rows the sums of the logs along the clause table (rules sorted
+    by item), each output's largest and the segment reduction to its items, on
+    ``(R, ROWS)`` arrays that stay in cache. The same operations on the same numbers
+    as the ``(B, R)`` form (``relative_by_batch``), except that a rule that does not
+    fire has the log ``-inf`` (hence relative strength 0) rather than a flag, and the
+    order of a sum over an item's rules may differ."""
+    plan = gathered.sorted_plan(system)
+    log_w = _log_or_minus_inf(clipped_weights(weights)[jnp.asarray(plan.order)])
+    log_w = log_w[:, None]
+    concluding = [
+        None if (segment < n).all() else (segment < n)[:, None]
+        for segment, n in zip(plan.segments, plan.sizes, strict=True)
+    ]
+    degrees = table.degrees(system, inputs, x)
+    # (the logs outside the loop: inside, XLA would fuse the log into every gather)
+    arrays = (_log_or_minus_inf(degrees),)
+    if system.tables.is_or.any():
+        arrays += (degrees,)
+        w = clipped_weights(weights)[jnp.asarray(plan.order)][:, None]
+
+    def totals(arrays):  # (N, rows) each -> every rule's log strength (R, rows)
+        logs = arrays[0]
+        total = None
+        for c in range(plan.columns.shape[1]):
+            term = jnp.take(logs, jnp.asarray(plan.columns[:, c]), axis=0)
+            total = term if total is None else total + term
+        total = total + log_w  # -inf: a degree (or the weight) is 0
+        if len(arrays) > 1:  # OR rules: the log of their strength
+            strength = gathered.fold(
+                system,
+                plan.columns,
+                plan.is_or,
+                lambda column: jnp.take(arrays[1], column, axis=0),
+            )
+            total = jnp.where(plan.is_or, _log_or_minus_inf(strength * w), total)
+        return total
+
+    def block(arrays):  # (N, rows) each -> per output with items (n_items, rows)
+        # Two passes over the clause table, each of gathers fused into one segment
+        # reduction: the items' largest logs (their largest the output's), then the
+        # sums of exp(L - largest). (With the logs held in one (R, rows) array for
+        # both, XLA materialises every clause's gather instead.)
+        peaks = [
+            jnp.max(
+                jax.ops.segment_max(
+                    totals(arrays),
+                    jnp.asarray(segment),
+                    n + 1,
+                    indices_are_sorted=o == 0,
+                )[:n],
+                axis=0,
+                keepdims=True,
+            )
+            for o, (segment, n) in enumerate(
+                zip(plan.segments, plan.sizes, strict=True)
+            )
+            if n
+        ]
+        total = totals(jax.lax.optimization_barrier(arrays))
+        out = []
+        for o, n in enumerate(plan.sizes):
+            if n:
+                live = concluding[o]
+                relative = _relative(
+                    total if live is None else jnp.where(live, total, -jnp.inf),
+                    peak=peaks[len(out)],
+                )
+                out.append(gathered.reduce_sorted(system, plan, o, relative))
+        return tuple(out)
+
+    return gathered.in_row_blocks(system, arrays, x, block)
+
+
 def relative_activations(system: FuzzySystem, inputs: dict, weights, x):
     """Per output, its items' activations relative to the largest rule's strength
     (``applies`` must hold), shape ``(B, n_items)``: 0 where no rule fires.
@@ -110,6 +204,15 @@ def relative_activations(system: FuzzySystem, inputs: dict, weights, x):
         weights: ``params.rule_weights``.
         x: crisp inputs, shape ``(B, n_inputs)``.
     """
+    if system.n_rules >= LARGE:
+        return _relative_by_rows(system, inputs, weights, x)
+    return relative_by_batch(system, inputs, weights, x)
+
+
+def relative_by_batch(system: FuzzySystem, inputs: dict, weights, x):
+    """``relative_activations`` with the batch outermost: ``log_strengths``'
+    ``(B, R)`` arrays (the form of small rule bases, and the reference of the
+    batch-innermost one)."""
     total, fired = log_strengths(system, inputs, weights, x)
     result = []
     for o in range(len(system.outputs)):
@@ -121,9 +224,6 @@ def relative_activations(system: FuzzySystem, inputs: dict, weights, x):
         for _, members in plan:
             rules[list(members)] = True
         live = fired & rules
-        peak = jnp.max(jnp.where(live, total, -jnp.inf), axis=-1, keepdims=True)
-        peak = jax.lax.stop_gradient(jnp.where(jnp.isfinite(peak), peak, 0.0))
-        exponent = jnp.where(live, total - peak, 0.0)
-        relative = jnp.where(live, jnp.exp(jnp.minimum(exponent, 0.0)), 0.0)
+        relative = _relative(jnp.where(live, total, -jnp.inf).T).T
         result.append(_combine(system, o, relative))
     return tuple(result)
