@@ -5,8 +5,9 @@ and 20 inputs compiles in <= 10 s and evaluates >= 10^5 inputs/s on 2 cores.
 Random systems (``bench``): 20 inputs of 5 to 7 terms (triangles, trapezoids and
 gaussians); each rule ANDs the terms of a random subset of 2 to 6 inputs; one output
 of 7 terms. Mamdani with min / max, min / sum, product / sum and min / probor
-(implication / aggregation), Sugeno with constant and linear consequents; batches of
-10^3 and 10^4 rows. Prints and returns which formulation each system took.
+(implication / aggregation), Sugeno with constant and linear consequents (min AND),
+Sugeno linear and Mamdani product / sum with product AND (log-space firing); batches
+of 10^3 and 10^4 rows. Prints and returns which formulation each system took.
 
 Complete rule bases (``bench_complete``, with ``--complete``): strong triangular
 partitions, every rule testing every input (2,401 rules of 4 inputs of 7 terms,
@@ -44,6 +45,16 @@ CASES = {
     "mamdani min/probor": ("mamdani", "constant", dict(aggregation="probor")),
     "sugeno constant": ("sugeno", "constant", dict(defuzzifier="weighted_average")),
     "sugeno linear": ("sugeno", "linear", dict(defuzzifier="weighted_average")),
+    "sugeno product AND": (
+        "sugeno",
+        "linear",
+        dict(defuzzifier="weighted_average", and_method="product"),
+    ),
+    "mamdani product AND, product/sum": (
+        "mamdani",
+        "constant",
+        dict(and_method="product", implication="product", aggregation="sum"),
+    ),
 }
 
 
@@ -95,6 +106,8 @@ def formulation(system) -> str:
     """Which formulation ``fj.evaluate`` takes for the firing and the output set."""
     if log_firing.applies(system):
         fire = "log-space gathered firing"
+        if system.n_rules >= gathered.LARGE:
+            fire += " by rows"
     elif system.n_rules >= gathered.LARGE:
         fire = "gathered firing"
     else:
@@ -276,12 +289,39 @@ def bench_floor(n_rules=10**4, clauses=4, batch=8192, grid=201, repeats=3) -> di
     result["search_numpy_per_s"] = n / best_of(
         lambda: np.searchsorted(v, a, side="right"), repeats
     )
+    # the alpha-cut form: per rule and row, the two ends of the grid interval where
+    # its set is >= its activation from closed forms (a triangle's), and four
+    # scatter-adds (weight and count at both ends) into difference arrays
+    lo, hi = rng.uniform(0, 100, 7), rng.uniform(10, 40, 7)
+    of_set = jnp.asarray(segment)
+
+    @jax.jit
+    def cut(a):
+        def block(a):
+            left = jnp.ceil(lo[segment] + hi[segment] * a)
+            right = jnp.floor(lo[segment] + 2 * hi[segment] * (1 - a / 2)) + 1
+            base = (grid + 2) * of_set + (7 * (grid + 2)) * jnp.arange(rows)[:, None]
+            ends = [
+                jnp.clip(e, 0, grid).astype(jnp.int32) + base for e in (left, right)
+            ]
+            v = jnp.stack([a, jnp.ones_like(a)], -1).reshape(-1, 2)
+            entries = jax.ops.segment_sum(
+                jnp.concatenate([v, -v]),
+                jnp.concatenate([e.ravel() for e in ends]),
+                rows * 7 * (grid + 2),
+            )
+            return jnp.cumsum(entries.reshape(rows, 7, grid + 2, 2), 2)[:, :, :grid]
+
+        return jax.lax.map(block, a.reshape(-1, rows, a.shape[1]))
+
+    result["cut_jax_per_s"] = n / best_of(lambda: cut(aj), repeats)
     print(
         f"floor, {n_rules:,} rules of {clauses} clauses, inputs/s: gathers + min + "
         f"max per set {result['fire_jax_per_s']:.3g} (JAX), "
         f"{result['fire_numpy_per_s']:.3g} (numpy); binary search among {grid} "
         f"samples {result['search_jax_per_s']:.3g} (JAX), "
-        f"{result['search_numpy_per_s']:.3g} (numpy)",
+        f"{result['search_numpy_per_s']:.3g} (numpy); alpha-cut ends into difference "
+        f"arrays {result['cut_jax_per_s']:.3g} (JAX)",
         flush=True,
     )
     return result
