@@ -205,7 +205,7 @@ def in_row_blocks(system: FuzzySystem, arrays: tuple, x, block):
     ``block`` returns a tuple with the ``(n_items, ROWS)`` of each output that has
     items."""
     B = x.shape[0]
-    rows = min(ROWS, B)
+    rows = max(1, min(ROWS, B))  # (no rows: no blocks)
     n_blocks = -(-B // rows)
 
     def blocked(flat):

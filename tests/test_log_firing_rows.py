@@ -116,3 +116,14 @@ def test_large_anfis_products_of_twenty_degrees_in_float32():
     scale = np.abs(expected).max()
     np.testing.assert_allclose(y[ok], expected, rtol=0, atol=2e-5 * scale)
     assert y[7] == system.default_values()[0]
+
+
+@pytest.mark.parametrize("and_method", ["min", "product"])
+def test_no_rows_give_no_outputs(and_method):
+    """A batch of 0 rows through the batch-innermost firing (min: gathered's,
+    product: log_firing's): shape (0, n_outputs), no division by the block size."""
+    system = random_system("sugeno", 1, and_method=and_method, **CASES["sugeno"][1])
+    assert system.n_rules >= gathered.LARGE
+    assert log_firing.applies(system) == (and_method == "product")
+    y = fj.evaluate(system, system.init_params(), jnp.zeros((0, 4), jnp.float32))
+    assert y.shape == (0, 2)
