@@ -4,9 +4,11 @@ Every compiled XLA executable keeps a few memory mappings of its machine code
 alive for as long as a jit cache holds it. One pytest process compiles tens of
 thousands of them across the suite, and the kernel's limit on mappings per
 process (``vm.max_map_count``, 65,530 by default) is reached near the end: the
-next compile then fails inside LLVM with a segmentation fault. Clearing JAX's
-caches after each module releases them (a module's own tests still share their
-compiled functions).
+next compile then fails inside LLVM with a segmentation fault. After a module,
+JAX's caches are cleared once the process holds more than half that many
+mappings (``MAPPINGS_CLEARED_AT``); until then later modules reuse what earlier
+ones compiled (the library's jitted functions on the same systems, the
+operations run one by one outside ``jit``).
 
 Many modules compile the same programs (the paper controller, its gradients, the
 rollouts): a persistent compilation cache in a temporary directory of the run,
@@ -26,6 +28,28 @@ import pytest
 
 # Programs that compile in less than this are cheaper to compile than to store.
 CACHE_MIN_COMPILE_SECONDS = 0.2
+
+
+def _max_map_count(default=65530):
+    try:
+        with open("/proc/sys/vm/max_map_count") as f:
+            return int(f.read())
+    except (OSError, ValueError):
+        return default
+
+
+# The caches are cleared after a module once the process holds this many mappings.
+MAPPINGS_CLEARED_AT = _max_map_count() // 2
+
+
+def _mappings():
+    """The number of memory mappings of this process (None where /proc is absent)."""
+    try:
+        with open("/proc/self/maps", "rb") as f:
+            return sum(1 for _ in f)
+    except OSError:
+        return None
+
 
 # The modules of the largest CPU time (measured), largest first: `make test` hands
 # whole modules to the workers in collection order (--no-loadscope-reorder), so
@@ -80,5 +104,7 @@ def pytest_unconfigure(config):
 @pytest.fixture(autouse=True, scope="module")
 def _release_compiled_code():
     yield
-    jax.clear_caches()
-    gc.collect()
+    mappings = _mappings()
+    if mappings is None or mappings > MAPPINGS_CLEARED_AT:
+        jax.clear_caches()
+        gc.collect()

@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import fuzzylite as fl
 import jax
-import jax.numpy as jnp
 import numpy as np
 import pytest
+from compiled import evaluate_and_gradient
 
 import fuzzyjax as fj
 from fuzzyjax.io import FormatError, fis, fll, save_c
@@ -126,11 +126,10 @@ def test_closed_form_of_one_chained_premise():
 def test_gradients_finite_and_jit_once():
     system, params = fll.loads(engine(DIMMER))
     x = np.array([[0.3], [np.nan], [np.inf], [0.74]])
-    leaves = jax.tree_util.tree_leaves(
-        jax.grad(lambda p: jnp.sum(fj.evaluate(system, p, x)))(params)
-    )
+    y, g = evaluate_and_gradient(system, params, x)  # (one compiled program)
+    leaves = jax.tree_util.tree_leaves(g)
     assert all(np.isfinite(np.asarray(g)).all() for g in leaves)
-    assert np.isfinite(ours(system, x)).all()
+    assert np.isfinite(np.asarray(y)).all()
 
 
 def test_fll_round_trip():

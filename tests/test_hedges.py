@@ -5,12 +5,14 @@ codes), and the exporters that refuse them."""
 from __future__ import annotations
 
 from dataclasses import replace
+from functools import partial
 
 import fuzzylite as fl
 import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from compiled import evaluate_and_gradient
 
 import fuzzyjax as fj
 from fuzzyjax.hedges import HEDGES
@@ -34,16 +36,21 @@ D = np.concatenate(
 )
 
 
+@partial(jax.jit, static_argnums=0)
+def hedge_and_gradient(name, d):
+    """The hedge at ``d`` and its derivative there, from one compiled program."""
+    return HEDGES[name](d), jax.vmap(jax.grad(HEDGES[name]))(d)
+
+
 @pytest.mark.parametrize("name", sorted(HEDGES))
 def test_hedge_matches_fuzzylite_with_finite_gradients(name):
     theirs = FUZZYLITE[name]()
     expected = np.array([theirs.hedge(float(d)) for d in D])
     with jax.enable_x64(True):
-        ours = np.asarray(HEDGES[name](jnp.asarray(D)))
-        grad = np.asarray(jax.vmap(jax.grad(HEDGES[name]))(jnp.asarray(D)))
-    np.testing.assert_allclose(ours, expected, rtol=1e-12, atol=1e-15)
-    assert np.isfinite(grad).all()
-    grad32 = jax.vmap(jax.grad(HEDGES[name]))(jnp.float32(D))
+        ours, grad = hedge_and_gradient(name, jnp.asarray(D))
+    np.testing.assert_allclose(np.asarray(ours), expected, rtol=1e-12, atol=1e-15)
+    assert np.isfinite(np.asarray(grad)).all()
+    grad32 = hedge_and_gradient(name, jnp.float32(D))[1]
     assert np.isfinite(np.asarray(grad32)).all()
 
 
@@ -128,7 +135,8 @@ def test_gradients_are_finite():
     system = hedged_system("mamdani")
     params = system.init_params()
     x = jnp.array([[0.0, 0.0], [1.0, 1.0], [0.5, 0.3], [0.99, 0.01]])
-    g = jax.grad(lambda p: jnp.sum(fj.evaluate(system, p, x)))(params)
+    y, g = evaluate_and_gradient(system, params, x)
+    assert np.isfinite(np.asarray(y)).all()
     assert all(
         np.isfinite(np.asarray(leaf)).all() for leaf in jax.tree_util.tree_leaves(g)
     )

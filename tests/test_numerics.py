@@ -3,10 +3,13 @@ NaN / infinite rows and gradients, overflowing consequents, infinite parameters,
 universes against the evaluation dtype, half-precision inputs, near-coincident knots,
 the no-fire threshold and small API gaps."""
 
+from functools import partial
+
 import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from compiled import evaluate_and_gradient
 
 import fuzzyjax as fj
 from fuzzyjax import membership as mf
@@ -36,9 +39,23 @@ def sugeno(consequent=(1e38, 0.0)):
     )
 
 
+def outputs_and_grads(system, params, x):
+    """``fj.evaluate``'s outputs and the gradient of their sum with respect to the
+    parameters, flattened, from one compiled program (tests/compiled.py)."""
+    y, g = evaluate_and_gradient(system, params, x)
+    return np.asarray(y), np.concatenate(
+        [np.ravel(leaf) for leaf in jax.tree.leaves(g)]
+    )
+
+
 def grads(system, params, x):
-    g = jax.grad(lambda p: fj.evaluate(system, p, x).sum())(params)
-    return np.concatenate([np.ravel(leaf) for leaf in jax.tree.leaves(g)])
+    return outputs_and_grads(system, params, x)[1]
+
+
+@partial(jax.jit, static_argnums=0)
+def membership_and_gradients(f, p, x):
+    """``f(x, *p)`` and the gradients of its sum with respect to ``p`` and ``x``."""
+    return f(x, *p), jax.grad(lambda p, x: f(x, *p).sum(), argnums=(0, 1))(p, x)
 
 
 # ------------------------------------------------------------------ defect 1
@@ -53,9 +70,8 @@ def test_a_nan_row_contributes_nothing_to_the_gradient(kind):
     assert np.isfinite(want).all() and np.abs(want).sum() > 0
     for bad in BAD:
         x = jnp.array([[1.0], [bad], [7.0], [9.5]])
-        got = grads(system, params, x)
+        y, got = outputs_and_grads(system, params, x)
         assert np.isfinite(got).all(), bad
-        y = np.asarray(fj.evaluate(system, params, x))
         assert np.isfinite(y).all()
         if np.isnan(bad):  # exactly the gradient of the other rows
             np.testing.assert_allclose(got, want, rtol=1e-6, atol=1e-6)
@@ -65,7 +81,9 @@ def test_a_nan_row_contributes_nothing_to_the_gradient(kind):
 def test_gradient_with_respect_to_the_inputs_is_finite_and_zero_on_nan_rows():
     system = mamdani()
     x = jnp.array([[np.nan], [np.inf], [-np.inf], [3e38], [2.0]])
-    gx = jax.grad(lambda x: fj.evaluate(system, system.init_params(), x).sum())(x)
+    gx = jax.jit(
+        jax.grad(lambda x: fj.evaluate(system, system.init_params(), x).sum())
+    )(x)
     assert np.isfinite(np.asarray(gx)).all()
     assert gx[0, 0] == 0.0 and gx[4, 0] != 0.0
 
@@ -118,8 +136,9 @@ def test_open_shoulders_are_still_accepted_and_finite():
                             T("b", "triangle", (0.0, 1.0, 1.0))))  # fmt: skip
     s = fj.FuzzySystem((x,), (y,), ["if x is l then y is a", "if x is r then y is b"])
     xs = jnp.array([[-1e30], [1.0], [3.0], [9.0], [1e30], [np.inf]])
-    assert np.isfinite(np.asarray(fj.evaluate(s, s.init_params(), xs))).all()
-    assert np.isfinite(grads(s, s.init_params(), xs)[2:]).all()  # finite parameters
+    y, g = outputs_and_grads(s, s.init_params(), xs)
+    assert np.isfinite(y).all()
+    assert np.isfinite(g[2:]).all()  # finite parameters
 
 
 def test_a_nan_degree_never_counts_as_firing():
@@ -210,18 +229,18 @@ def test_near_coincident_knots_have_finite_gradients(width):
         (mf.cosine, (0.0, width)),
         (mf.spike, (0.0, width)),
     ]:
-        p = jnp.asarray(p, jnp.float32)
-        gp, gx = jax.grad(lambda p, x, f=f: f(x, *p).sum(), argnums=(0, 1))(p, x)
+        p = jnp.asarray(p, jnp.float32)  # (traced: one compile per shape)
+        value, (gp, gx) = membership_and_gradients(f, p, x)
         assert np.isfinite(np.asarray(gp)).all(), (f.__name__, width)
         assert np.isfinite(np.asarray(gx)).all(), (f.__name__, width)
-        assert np.isfinite(np.asarray(f(x, *p))).all()
+        assert np.isfinite(np.asarray(value)).all()
 
 
 @pytest.mark.parametrize("a", [1e-10, 1e-15, 1e-18])
 def test_a_narrow_bell_is_one_at_its_centre(a):
     # log|(x - c) / a| at x == c must not count -log(a) * 2b as the exponent
     x = jnp.array([0.0, 0.5 * a, 3 * a], jnp.float32)
-    got = np.asarray(mf.bell(x, jnp.float32(a), 4.0, 0.0))
+    got = np.asarray(jax.jit(mf.bell)(x, jnp.float32(a), 4.0, 0.0))
     np.testing.assert_allclose(got, [1.0, 1 / (1 + 0.5**8), 1 / (1 + 3.0**8)], 1e-4)
     assert got[0] == 1.0
 
@@ -230,12 +249,13 @@ def test_huge_widths_do_not_flush_to_zero():
     # 1 / 3e38 is subnormal in float32: the ratios must not become 0
     x = jnp.array([1e37, 2e38], jnp.float32)
     np.testing.assert_allclose(
-        mf.triangle(x, -3e38, 0.0, 3e38), [1 - 1 / 30, 1 / 3], rtol=1e-6
+        jax.jit(mf.triangle)(x, -3e38, 0.0, 3e38), [1 - 1 / 30, 1 / 3], rtol=1e-6
     )
     np.testing.assert_allclose(
-        mf.gaussian(x, 0.0, 3e38), np.exp(-0.5 * (np.array([1e37, 2e38]) / 3e38) ** 2),
+        jax.jit(mf.gaussian)(x, 0.0, 3e38),
+        np.exp(-0.5 * (np.array([1e37, 2e38]) / 3e38) ** 2),
         rtol=1e-6,
-    )  # fmt: skip
+    )
 
 
 # ------------------------------------------------------------------ no-fire threshold
@@ -249,27 +269,26 @@ def test_a_tiny_firing_strength_still_decides_the_output():
         (x,), (y,), ["if x is g then y is c"], kind="sugeno",
         defuzzifier="weighted_average",
     )  # fmt: skip
-    got = fj.evaluate(s, s.init_params(), jnp.array([[8.0], [13.0], [20.0]]))
+    got, g = outputs_and_grads(s, s.init_params(), jnp.array([[8.0], [13.0], [20.0]]))
     # e^-32 = 1.3e-14 and e^-84.5 (past the exponent bound: exactly 0)
-    np.testing.assert_array_equal(np.asarray(got)[:, 0], [7.0, 5.0, 5.0])
-    g = jax.grad(lambda p: fj.evaluate(s, p, jnp.array([[8.0], [20.0]])).sum())
-    assert np.isfinite(grads(s, s.init_params(), jnp.array([[8.0], [20.0]]))).all()
-    del g
+    np.testing.assert_array_equal(got[:, 0], [7.0, 5.0, 5.0])
+    assert np.isfinite(g).all()
 
 
 def test_tiny_mamdani_sets_defuzzify_as_their_shape():
     system = mamdani(implication="product")  # scaled sets: the same centroid
     p = system.init_params()
-    x = jnp.array([[8.0]])
-    want = float(fj.evaluate(system, p, x)[0, 0])
+    x = jnp.array([[8.0]])  # (one compiled program: the weights are traced)
+    want = float(outputs_and_grads(system, p, x)[0][0, 0])
     for w in (1e-20, 1e-30):
         scaled = p._replace(rule_weights=jnp.array([w, w]))
-        got = float(fj.evaluate(system, scaled, x)[0, 0])
-        assert got == pytest.approx(want, rel=1e-5), w
-        assert np.isfinite(grads(system, scaled, x)).all()
+        got, g = outputs_and_grads(system, scaled, x)
+        assert float(got[0, 0]) == pytest.approx(want, rel=1e-5), w
+        assert np.isfinite(g).all()
     none = p._replace(rule_weights=jnp.array([0.0, 0.0]))
-    assert float(fj.evaluate(system, none, x)[0, 0]) == 5.0
-    assert np.isfinite(grads(system, none, x)).all()
+    got, g = outputs_and_grads(system, none, x)
+    assert float(got[0, 0]) == 5.0
+    assert np.isfinite(g).all()
 
 
 # ------------------------------------------------------------------ defect 9
