@@ -6,9 +6,9 @@ thousands of them across the suite, and the kernel's limit on mappings per
 process (``vm.max_map_count``, 65,530 by default) is reached near the end: the
 next compile then fails inside LLVM with a segmentation fault. After a module,
 JAX's caches are cleared once the process holds more than half that many
-mappings (``MAPPINGS_CLEARED_AT``); until then later modules reuse what earlier
-ones compiled (the library's jitted functions on the same systems, the
-operations run one by one outside ``jit``).
+mappings (``MAPPINGS_CLEARED_AT``) or 3 GiB of memory; until then later
+modules reuse what earlier ones compiled (the library's jitted functions on the
+same systems, the operations run one by one outside ``jit``).
 
 Many modules compile the same programs (the paper controller, its gradients, the
 rollouts): a persistent compilation cache in a temporary directory of the run,
@@ -38,17 +38,23 @@ def _max_map_count(default=65530):
         return default
 
 
-# The caches are cleared after a module once the process holds this many mappings.
+# The caches are cleared after a module once the process holds this many mappings,
+# or this much resident memory.
 MAPPINGS_CLEARED_AT = _max_map_count() // 2
+RESIDENT_BYTES_CLEARED_AT = 3 * 2**30
 
 
-def _mappings():
-    """The number of memory mappings of this process (None where /proc is absent)."""
+def _worth_clearing():
+    """Whether this process holds too many mappings or too much memory (True where
+    /proc cannot say)."""
     try:
         with open("/proc/self/maps", "rb") as f:
-            return sum(1 for _ in f)
-    except OSError:
-        return None
+            mappings = sum(1 for _ in f)
+        with open("/proc/self/statm") as f:
+            resident = int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+    except (OSError, ValueError, IndexError):
+        return True
+    return mappings > MAPPINGS_CLEARED_AT or resident > RESIDENT_BYTES_CLEARED_AT
 
 
 # The modules of the largest CPU time (measured), largest first: `make test` hands
@@ -104,7 +110,6 @@ def pytest_unconfigure(config):
 @pytest.fixture(autouse=True, scope="module")
 def _release_compiled_code():
     yield
-    mappings = _mappings()
-    if mappings is None or mappings > MAPPINGS_CLEARED_AT:
+    if _worth_clearing():
         jax.clear_caches()
         gc.collect()
