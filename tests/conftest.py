@@ -62,13 +62,17 @@ def _worth_clearing():
 # these start early and the workers finish together; the rest follow as collected.
 FIRST = (
     "test_closed_form.py",
-    "test_inference.py",
     "test_io_corpus.py",
+    "test_inference.py",
+    "test_gathered_rows.py",
+    "test_numerics_fuzz.py",
     "test_tuning_space.py",
-    "test_dynamics_adjoint.py",
-    "test_gathered.py",
-    "test_dynamics_rollout.py",
     "test_aggregation.py",
+    "test_dynamics_adjoint.py",
+    "test_tuning_tune.py",
+    "test_io_examples.py",
+    "test_tuning_cli.py",
+    "test_dynamics_rollout.py",
 )
 
 

@@ -271,11 +271,16 @@ def moved(system, params, seed: int, dtype) -> fj.Params:
 
 
 @jax.jit
-def _gradients(system, params, x, mask):
-    def loss(p, x):
-        return jnp.sum(fj.evaluate(system, p, x) * mask[:, None])
+def _outputs_and_gradients(system, params, x, mask):
+    """``fj.evaluate``'s outputs and the gradients of their masked sum with respect
+    to the parameters and the inputs, from one compiled program."""
 
-    return jax.grad(loss, argnums=(0, 1))(params, x)
+    def loss(p, x):
+        y = fj.evaluate(system, p, x)
+        return jnp.sum(y * mask[:, None]), y
+
+    (_, y), g = jax.value_and_grad(loss, argnums=(0, 1), has_aux=True)(params, x)
+    return y, g
 
 
 def _check_outputs(system, params, y, dtype):
@@ -313,18 +318,18 @@ def _fuzz(seed: int, dtype, data):
     params = moved(
         system, system.init_params(dtype), data.draw(st.integers(0, 2**31)), dtype
     )
-    y = np.asarray(fj.evaluate(system, params, x))
+    mask = np.ones(BATCH, dtype)
+    y, (g_params, g_x) = _outputs_and_gradients(system, params, x, mask)
+    y = np.asarray(y)
     _check_outputs(system, params, y, dtype)
     assert (y[0] == np.asarray(system.default_values(), dtype)).all()
 
-    mask = np.ones(BATCH, dtype)
-    g_params, g_x = _gradients(system, params, x, mask)
     for leaf in [*jax.tree.leaves(g_params), g_x]:
         assert np.isfinite(np.asarray(leaf)).all()
     # the NaN row adds nothing: the same gradient without it
     clean, mask[0] = x.copy(), 0.0
     clean[0] = 0.0
-    g_clean, _ = _gradients(system, params, clean, mask)
+    _, (g_clean, _) = _outputs_and_gradients(system, params, clean, mask)
     for a, b in zip(jax.tree.leaves(g_params), jax.tree.leaves(g_clean), strict=True):
         np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-4, atol=1e-6)
     assert (np.asarray(g_x)[0] == 0).all()
