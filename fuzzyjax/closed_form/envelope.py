@@ -151,6 +151,22 @@ def moments(system: FuzzySystem, params: Params, activation, o: int, sums):
     )
     block = params.outputs[var.name]
     plan = _plan(system, o)
+    zeros = jnp.zeros(activation.shape[:1], activation.dtype)
+    if system.aggregation == "sum":
+        # Sums of sums: the items of one term (each rule its own item where the
+        # implication is min) as one (B, n) tent, so that the program has one tent
+        # per term, not one per rule.
+        terms = firing.items(system, o)
+        by_term: dict[int, list[int]] = {}
+        for p, _ in plan:
+            by_term.setdefault(int(terms[p][0]), []).append(p)
+        s0, s1 = zeros, zeros
+        for k, positions in by_term.items():
+            t = var.terms[k]
+            rise, fall = _flanks(grid, t.shape, block[t.name])
+            t0, t1 = sums(grid, _tent(system, rise, fall, activation[:, positions]))
+            s0, s1 = s0 + jnp.sum(t0, axis=-1), s1 + jnp.sum(t1, axis=-1)
+        return s0, s1, grid.ref
     flanks = [_flanks(grid, t.shape, block[t.name]) for _, t in plan]
     tents = [
         _tent(system, rise, fall, activation[:, p])
@@ -160,11 +176,9 @@ def moments(system: FuzzySystem, params: Params, activation, o: int, sums):
     for tent in tents:
         t0, t1 = sums(grid, tent)
         s0, s1 = s0 + t0, s1 + t1
-    if system.aggregation == "max":
-        for left, right in zip(tents, tents[1:], strict=False):
-            t0, t1 = sums(grid, _overlap(left, right))
-            s0, s1 = s0 - t0, s1 - t1
-    zeros = jnp.zeros(activation.shape[:1], activation.dtype)
+    for left, right in zip(tents, tents[1:], strict=False):  # (max aggregation)
+        t0, t1 = sums(grid, _overlap(left, right))
+        s0, s1 = s0 - t0, s1 - t1
     return zeros + s0, zeros + s1, grid.ref
 
 
