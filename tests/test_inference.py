@@ -1,5 +1,5 @@
-"""Inference against a direct, rule-by-rule numpy reference and closed forms; jit, vmap
-and grad behaviour; the empty and NaN cases."""
+"""Inference against a direct, rule-by-rule numpy reference and closed forms; the
+empty and NaN cases (jit, vmap and grad: tests/test_inference_transforms.py)."""
 
 import itertools
 
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import fuzzyjax as fj
-from fuzzyjax import firing, inference, presets
+from fuzzyjax import firing, presets
 
 INF = float("inf")
 
@@ -376,119 +376,3 @@ def test_nan_input_matches_no_term():
     a_z = float(fj.triangle(0.1, -0.7, 0.1, 0.6))
     np.testing.assert_allclose(s[1], [0, 0, 0.8 * a_z, 0, 0, 0], atol=1e-7)
     assert y[2, 0] == 0.0  # nothing fires: the midpoint of (-5, 5)
-
-
-# ------------------------------------------------------------------ transformations
-
-
-def test_batch_shapes_and_vmap_equal_python_loops():
-    system, params = presets.paper_controller()
-    x = jnp.asarray(np.random.default_rng(0).uniform([0, -180], [100, 180], (3, 4, 2)))
-    y = fj.evaluate(system, params, x)
-    assert y.shape == (3, 4, 2)
-    loop = np.array(
-        [[fj.evaluate(system, params, x[i, j]) for j in range(4)] for i in range(3)]
-    )
-    np.testing.assert_allclose(y, loop, rtol=1e-5, atol=1e-5)
-    vectors = jnp.asarray(
-        [
-            presets.PUBLISHED_VECTOR,
-            presets.DEFAULT_VECTOR,
-            [5, 60, 170, -60, -170, 8, 20, 40, 70],
-        ],
-        jnp.float32,
-    )
-    batched = jax.vmap(
-        lambda v: fj.evaluate(system, presets.vector_to_params(v, params), x)
-    )(vectors)
-    for k, v in enumerate(vectors):
-        single = fj.evaluate(system, presets.vector_to_params(v, params), x)
-        np.testing.assert_allclose(batched[k], single, rtol=1e-5, atol=1e-5)
-
-
-def test_chunked_large_batch_equals_direct_evaluation():
-    system, params = presets.paper_controller()
-    n = inference.CHUNK * 2 + 37
-    x = jnp.asarray(
-        np.random.default_rng(1).uniform([0, -180], [100, 180], (n, 2)), jnp.float32
-    )
-    chunked = fj.evaluate(system, params, x)
-    direct = jax.jit(inference._evaluate_rows)(system, params, x)  # one chunk
-    np.testing.assert_allclose(chunked, direct, rtol=1e-6, atol=1e-5)
-
-
-def test_second_call_with_new_values_does_not_recompile():
-    system, params = presets.paper_controller()
-    _, params0 = presets.paper_controller(optimised=False)
-    x = jnp.ones((8, 2), jnp.float32)
-    fj.evaluate(system, params, x).block_until_ready()
-    before = fj.evaluate._cache_size()
-    fj.evaluate(system, params0, x + 3.0).block_until_ready()
-    fj.evaluate(presets.paper_system(), params, 2 * x).block_until_ready()
-    assert fj.evaluate._cache_size() == before
-
-
-def test_gradients_finite_at_kinks_without_firing_and_off_universe():
-    system, params = presets.paper_controller()
-    x = jnp.array(
-        [
-            [0.0, 0.0532],  # on peaks
-            [9.428, 50.0],
-            [19.51, -80.0],
-            [54.58, -168.0],
-            [1e6, 1e6],  # far off the universe
-            [-1e6, -1e6],
-            [0.0, 180.0],
-        ]
-    )
-
-    def cost(v, x):
-        return jnp.sum(fj.evaluate(system, presets.vector_to_params(v, params), x) ** 2)
-
-    v = jnp.asarray(presets.PUBLISHED_VECTOR, jnp.float32)
-    gv, gx = jax.jit(jax.grad(cost, argnums=(0, 1)))(v, x)
-    assert np.isfinite(np.asarray(gv)).all() and np.isfinite(np.asarray(gx)).all()
-    g = jax.jit(jax.grad(lambda p: fj.evaluate(system, p, x).sum()))(params)
-    for leaf in jax.tree.leaves(g):
-        assert np.isfinite(np.asarray(leaf)).all()
-
-
-def test_gradients_match_finite_differences():
-    with jax.enable_x64(True):
-        system, params = presets.paper_controller(dtype=jnp.float64)
-        x = jnp.asarray(np.random.default_rng(4).uniform([2, -150], [70, 150], (64, 2)))
-
-        @jax.jit
-        def cost(v):
-            p = presets.vector_to_params(v, params)
-            return jnp.sum(fj.evaluate(system, p, x) * jnp.array([1.0, 0.01]))
-
-        v = jnp.asarray(presets.PUBLISHED_VECTOR, jnp.float64)
-        g = jax.jit(jax.grad(cost))(v)
-        h = 1e-5
-        for i in range(9):
-            e = jnp.zeros(9).at[i].set(h)
-            fd = (cost(v + e) - cost(v - e)) / (2 * h)
-            np.testing.assert_allclose(g[i], fd, rtol=1e-4, atol=1e-6)
-
-        # rule weights too
-        @jax.jit
-        def f(w):
-            return jnp.sum(fj.evaluate(system, params._replace(rule_weights=w), x))
-
-        w0 = params.rule_weights * 0.9
-        gw = jax.jit(jax.grad(f))(w0)
-        for r in (0, 7, 13):
-            e = jnp.zeros(25).at[r].set(h)
-            np.testing.assert_allclose(
-                gw[r], (f(w0 + e) - f(w0 - e)) / (2 * h), rtol=1e-4, atol=1e-6
-            )
-
-
-def test_outputs_lie_in_their_universe():
-    system, params = presets.paper_controller()
-    n = inference.CHUNK * 2 + 37  # the chunked test's shape: the same program
-    x = jnp.asarray(np.random.default_rng(7).uniform([-50, -400], [300, 400], (n, 2)))
-    y = np.asarray(fj.evaluate(system, params, x))
-    assert (y[:, 0] >= 0).all() and (y[:, 0] <= 20).all()
-    assert (y[:, 1] >= -180).all() and (y[:, 1] <= 180).all()
