@@ -337,12 +337,9 @@ def test_gradients_match_the_grid_and_finite_differences():
             y = inference._evaluate_rows(system, p, x, closed)
             return jnp.sum(y * jnp.array([1.0, 0.01]))
 
-        grad = jax.jit(jax.grad(cost), static_argnums=1)
-        value = jax.jit(cost, static_argnums=1)
-        g_closed, g_grid = grad(params, True), grad(params, False)
-        for a, b in zip(
-            jax.tree.leaves(g_closed), jax.tree.leaves(g_grid), strict=True
-        ):
+        value_and_grad = jax.jit(jax.value_and_grad(cost), static_argnums=1)
+        g_closed, g_grid = (value_and_grad(params, c)[1] for c in (True, False))
+        for a, b in zip(*map(jax.tree.leaves, (g_closed, g_grid)), strict=True):
             np.testing.assert_allclose(a, b, rtol=1e-7, atol=1e-9)
         h = 1e-6
         for name in ("MS", "FS"):
@@ -353,7 +350,8 @@ def test_gradients_match_the_grid_and_finite_differences():
                     block = {**p.outputs["V"], name: p.outputs["V"][name] + e}
                     return p._replace(outputs={**p.outputs, "V": block})
 
-                fd = (value(at(params), True) - value(at(params, e=-e), True)) / (2 * h)
+                fd = value_and_grad(at(params), True)[0]  # (one program: no cost apart)
+                fd = (fd - value_and_grad(at(params, e=-e), True)[0]) / (2 * h)
                 np.testing.assert_allclose(
                     g_closed.outputs["V"][name][i], fd, rtol=1e-5, atol=1e-8
                 )
