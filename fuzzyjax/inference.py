@@ -156,8 +156,11 @@ def aggregate_sets(system: FuzzySystem, activation, sets):
         a, mu = activation[:, k : k + 1], sets[k][None, :]
         if system.implication == "min":
             implied = op.select_min(a, mu)
-        else:
-            implied = TNORMS[system.implication](a, mu)
+        elif system.implication == "product":
+            implied = a * mu
+        else:  # a rule that does not fire adds nothing, whatever its set's degrees
+            # (the bounded difference of 0 and a degree above 1 is not 0)
+            implied = jnp.where(a > 0, TNORMS[system.implication](a, mu), 0.0)
         if agg is None:
             agg = implied
         elif system.aggregation == "max":

@@ -359,3 +359,30 @@ def test_c_export_writes_every_norm():
     assert "fj_s_hamacher_sum(" in dumps_c(system, system.init_params()).source
     system = engine_system("min", "max")
     assert "fj_t_" not in dumps_c(system, system.init_params()).source
+
+
+@pytest.mark.parametrize("implication", sorted(fj.operators.IMPLICATIONS))
+def test_a_rule_that_does_not_fire_adds_nothing_whatever_its_sets_degrees(implication):
+    """A discrete output term may have degrees above 1, and the bounded difference of
+    0 and 2 is 1: the rule must still add nothing where it does not fire (as the C
+    export and fuzzylite, which triggers only rules that fire), so the output is the
+    default where no rule fires, for every defuzzifier."""
+    x_var = fj.Variable("x", (0.0, 1.0), (fj.Term("low", "triangle", (0.0, 0.0, 0.5)),))
+    high = fj.Term("high", "discrete", (0.0, 2.0, 10.0, 2.0))
+    mid = fj.Term("mid", "triangle", (2.0, 5.0, 8.0))
+    y_var = fj.Variable("y", (0.0, 10.0), (high, mid))
+    rules = (fj.Rule((("x", "low", False),), (("y", "high"),)),)
+    for defuzzifier in fj.defuzzify.MAMDANI_DEFUZZIFIERS:
+        system = fj.FuzzySystem(
+            (x_var,),
+            (y_var,),
+            rules,
+            implication=implication,
+            defuzzifier=defuzzifier,
+            defaults=(3.0,),
+        )
+        y = fj.evaluate(system, system.init_params(), jnp.asarray([[0.9], [0.1]]))
+        assert float(y[0, 0]) == 3.0, (defuzzifier, y)  # "low" is 0 at x = 0.9
+        assert 0.0 <= float(y[1, 0]) <= 10.0
+        if implication != "drastic_product":  # (drastic: 0 unless a degree is 1)
+            assert float(y[1, 0]) != 3.0, (defuzzifier, y)  # "low" fires 0.8
