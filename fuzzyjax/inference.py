@@ -50,9 +50,8 @@ from .system import FuzzySystem, Params
 
 # Rows per chunk for large batches: the (chunk, terms, grid) work stays in cache.
 CHUNK = 2048
-# Batches from this many rows take the closed-form centroid where it applies: it
-# costs far fewer flops per row, but its program takes longer to compile, and on a
-# few rows (one controller step under vmap) it is no faster than the grid pass.
+# Batches from this many rows take the closed-form centroid where it applies: fewer
+# flops per row, a longer compile, and on a few rows no faster than the grid pass.
 CLOSED_FORM_ROWS = 512
 
 
@@ -156,11 +155,10 @@ def aggregate_sets(system: FuzzySystem, activation, sets):
         a, mu = activation[:, k : k + 1], sets[k][None, :]
         if system.implication == "min":
             implied = op.select_min(a, mu)
-        elif system.implication == "product":
-            implied = a * mu
-        else:  # a rule that does not fire adds nothing, whatever its set's degrees
-            # (the bounded difference of 0 and a degree above 1 is not 0)
-            implied = jnp.where(a > 0, TNORMS[system.implication](a, mu), 0.0)
+        else:
+            implied = TNORMS[system.implication](a, mu)
+            if system.implication != "product":  # T(0, a degree above 1) may be > 0:
+                implied = jnp.where(a > 0, implied, 0.0)  # a rule not fired adds 0
         if agg is None:
             agg = implied
         elif system.aggregation == "max":

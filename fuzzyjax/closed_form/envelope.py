@@ -150,16 +150,14 @@ def moments(system: FuzzySystem, params: Params, activation, o: int, sums):
         var.universe, system.resolution_of(o), system.grid, activation.dtype
     )
     block = params.outputs[var.name]
-    plan = _plan(system, o)
     zeros = jnp.zeros(activation.shape[:1], activation.dtype)
     if system.aggregation == "sum":
         # Sums of sums: the items of one term (each rule its own item where the
         # implication is min) as one (B, n) tent, so that the program has one tent
         # per term, not one per rule.
-        terms = firing.items(system, o)
         by_term: dict[int, list[int]] = {}
-        for p, _ in plan:
-            by_term.setdefault(int(terms[p][0]), []).append(p)
+        for p, (k, _) in enumerate(firing.items(system, o)):
+            by_term.setdefault(int(k), []).append(p)
         s0, s1 = zeros, zeros
         for k, positions in by_term.items():
             t = var.terms[k]
@@ -167,6 +165,7 @@ def moments(system: FuzzySystem, params: Params, activation, o: int, sums):
             t0, t1 = sums(grid, _tent(system, rise, fall, activation[:, positions]))
             s0, s1 = s0 + jnp.sum(t0, axis=-1), s1 + jnp.sum(t1, axis=-1)
         return s0, s1, grid.ref
+    plan = _plan(system, o)
     flanks = [_flanks(grid, t.shape, block[t.name]) for _, t in plan]
     tents = [
         _tent(system, rise, fall, activation[:, p])

@@ -345,11 +345,10 @@ class OutputWriter:
         return lines
 
 
-# Membership on a padded grid, compiled once per shape and size (the samples are the
-# same elementwise operations as in ``fj.evaluate``; the padding is cut off).
-
-
 def _sample(shape, z, params):
+    """Membership on a grid padded to a multiple of 256, so that one compiled
+    program per shape serves many sizes (the samples are the same elementwise
+    operations as in ``fj.evaluate``; the padding is cut off)."""
     size = -(-len(z) // 256) * 256
     padded = np.concatenate([z, np.full(size - len(z), z[-1], z.dtype)])
     return np.asarray(compiled_membership(shape, padded, params))[: len(z)]
