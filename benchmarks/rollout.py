@@ -2,14 +2,16 @@
 
 Measures controller-steps per second (one step = one controller evaluation, one
 saturation, one Euler step) for one rollout and for populations of 1, 64, 1,000 and
-4,096 controllers x 4 paths x 3000 steps (float32), with compile time reported apart
-and every result blocked on; then the same closed loop run with scikit-fuzzy's
-controller in a Python loop (a short run, scaled to 3000 steps), and the ratios.
+4,096 controllers x 4 paths x 3000 steps (float32), the population innermost in the
+batch as ``tuning``'s objectives run it (and, at 64, the paths innermost, to show the
+layout's effect), with compile time reported apart and every result blocked on; then
+the same closed loop run with scikit-fuzzy's controller in a Python loop (a short
+run, scaled to 3000 steps), and the ratios.
 
 Also measured, to show where the time goes: the rollout machinery alone (CLIK in
 place of the fuzzy controller) and ``fuzzyjax.evaluate`` alone on one step's batch.
-The path each output takes is printed (a rollout evaluates one row per step, on the
-grid).
+The path each output takes is printed (the controller evaluates one row per step, in
+closed form where it reaches).
 
     python benchmarks/rollout.py            # the full run (a few minutes on 2 cores)
     python benchmarks/rollout.py --quick    # 1 and 64 controllers, short peer run
@@ -42,17 +44,16 @@ from dynamics import controllers as ctl  # noqa: E402
 from fuzzyjax import closed_form  # noqa: E402
 
 SIZES = (1, 64, 1000, 4096)
-GOAL_STEPS_PER_SECOND = 3e6
+GOAL_STEPS_PER_SECOND = 1e7  # at 64 controllers x 4 paths
+GOAL_SINGLE_STEPS_PER_SECOND = 2e6
 GOAL_COMPILE_SECONDS = 2.0
 
 
 def path_of(system) -> str:
-    """The path of each output: one controller step is one row under vmap, which
-    ``fj.evaluate`` takes on the grid (the closed form starts at
-    ``inference.CLOSED_FORM_ROWS`` rows)."""
+    """The path of each output: the fuzzy controller evaluates its one row per step
+    with ``fj.evaluate(..., closed_form=True)``: the closed form where it reaches."""
     return ", ".join(
-        f"{v.name}: grid pass (closed form in reach: "
-        f"{'yes' if closed_form.reach(system, o) else 'no'})"
+        f"{v.name}: {'closed form' if closed_form.reach(system, o) else 'grid pass'}"
         for o, v in enumerate(system.outputs)
     )
 
@@ -74,13 +75,18 @@ def _run_seconds(compiled, args, repeats):
     return min(_timed(compiled, *args)[1] for _ in range(repeats))
 
 
-def population_cost(controller, base):
-    """``(vectors (P, 9), paths) -> costs (P, 4)``: every PSO vector on every path."""
+def population_cost(controller, base, innermost=True):
+    """``(vectors (P, 9), paths) -> costs (P, 4)``: every PSO vector on every path,
+    the population innermost in the batch (as ``tuning``'s objectives run it: XLA
+    vectorises the minor axis) or, with ``innermost=False``, the paths."""
 
     def one(vector, path):
         params = ctl.params_from_vector(vector, base)
         return dyn.rollout_cost(controller, params, path)
 
+    if innermost:
+        per_path = jax.vmap(jax.vmap(one, (0, None)), (None, 0))
+        return lambda vectors, paths: per_path(vectors, paths).T
     return jax.vmap(jax.vmap(one, (None, 0)), (0, None))
 
 
@@ -111,15 +117,18 @@ def bench_single(controller, params, path, repeats):
     }
 
 
-def bench_population(controller, base, paths, size, repeats, key):
+def bench_population(controller, base, paths, size, repeats, key, innermost=True):
     vectors = jnp.asarray(fj.presets.PUBLISHED_VECTOR) + 0.5 * jax.random.normal(
         key, (size, 9)
     )
-    compiled, compile_s = _compile(population_cost(controller, base), vectors, paths)
+    compiled, compile_s = _compile(
+        population_cost(controller, base, innermost), vectors, paths
+    )
     run_s = _run_seconds(compiled, (vectors, paths), repeats)
     steps = size * paths.samples.time.shape[0] * paths.num_steps
     return {
         "controllers": size,
+        "population_innermost": innermost,
         "paths": int(paths.samples.time.shape[0]),
         "steps": paths.num_steps,
         "compile_s": compile_s,
@@ -136,7 +145,7 @@ def bench_clik(paths, size, key):
         return dyn.rollout_cost(controller, params._replace(gain=gain), path)
 
     compiled, compile_s = _compile(
-        jax.vmap(jax.vmap(cost, (None, 0)), (0, None)), gains, paths
+        jax.vmap(jax.vmap(cost, (0, None)), (None, 0)), gains, paths
     )
     run_s = _run_seconds(compiled, (gains, paths), 1)
     steps = size * paths.samples.time.shape[0] * paths.num_steps
@@ -250,6 +259,14 @@ def main(argv=None):
             f"{row['controller_steps_per_s']:.3g} controller-steps/s"
         )
     best = max(population, key=lambda r: r["controller_steps_per_s"])
+    if 64 in sizes:  # the layout's effect: the paths innermost instead
+        row = bench_population(controller, params, stacked, 64, repeats, key, False)
+        population.append(row)
+        print(
+            f"   64 controllers x 4 paths, the paths innermost: run "
+            f"{row['run_s']:.3f} s, {row['controller_steps_per_s']:.3g} "
+            "controller-steps/s"
+        )
     largest = max(sizes)
     clik = bench_clik(stacked, largest, key)
     print(
@@ -269,16 +286,21 @@ def main(argv=None):
         f"{sk['scaled_3000_step_s']:.1f} s per 3000 steps); max position gap to "
         f"ours {1e3 * sk['max_position_gap_m']:.2f} mm"
     )
+    at_64 = next((r for r in population if r["controllers"] == 64), best)
     ratios = {
         "single_rollout_vs_skfuzzy": single["steps_per_s_cost"] / sk["steps_per_s"],
         "best_batch_vs_skfuzzy": best["controller_steps_per_s"] / sk["steps_per_s"],
-        "best_batch_vs_goal": best["controller_steps_per_s"] / GOAL_STEPS_PER_SECOND,
+        "64_x_4_vs_goal": at_64["controller_steps_per_s"] / GOAL_STEPS_PER_SECOND,
+        "single_rollout_vs_goal": single["steps_per_s_cost"]
+        / GOAL_SINGLE_STEPS_PER_SECOND,
     }
     pso = next((r for r in population if r["controllers"] == 1000), None)
     print(
         f"ratios: one rollout {ratios['single_rollout_vs_skfuzzy']:.3g}x scikit-fuzzy, "
-        f"best batch {ratios['best_batch_vs_skfuzzy']:.3g}x scikit-fuzzy, "
-        f"{ratios['best_batch_vs_goal']:.2f}x the goal of {GOAL_STEPS_PER_SECOND:.0e}/s"
+        f"best batch {ratios['best_batch_vs_skfuzzy']:.3g}x scikit-fuzzy; 64 x 4 at "
+        f"{ratios['64_x_4_vs_goal']:.2f}x the goal of {GOAL_STEPS_PER_SECOND:.0e}/s, "
+        f"one rollout at {ratios['single_rollout_vs_goal']:.2f}x the goal of "
+        f"{GOAL_SINGLE_STEPS_PER_SECOND:.0e}/s"
     )
     if pso is not None:
         print(
@@ -302,7 +324,8 @@ def main(argv=None):
         "skfuzzy": sk,
         "ratios": ratios,
         "goals": {
-            "controller_steps_per_s": GOAL_STEPS_PER_SECOND,
+            "controller_steps_per_s_64_x_4": GOAL_STEPS_PER_SECOND,
+            "single_rollout_steps_per_s": GOAL_SINGLE_STEPS_PER_SECOND,
             "compile_s": GOAL_COMPILE_SECONDS,
         },
     }

@@ -39,7 +39,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from . import aggregation, closed_form, firing, gathered, log_firing
+from . import aggregation, firing, gathered, log_firing
+from . import closed_form as cf
 from . import defuzzify as dz
 from . import operators as op
 from .expression_ops import evaluate as evaluate_expression
@@ -50,8 +51,9 @@ from .system import FuzzySystem, Params
 
 # Rows per chunk for large batches: the (chunk, terms, grid) work stays in cache.
 CHUNK = 2048
-# Batches from this many rows take the closed-form centroid where it applies: fewer
-# flops per row, a longer compile, and on a few rows no faster than the grid pass.
+# Batches from this many rows take the closed-form centroid where it applies (unless
+# ``evaluate``'s ``closed_form`` says otherwise): fewer flops per row, a longer compile,
+# and on a few rows no faster than the grid pass.
 CLOSED_FORM_ROWS = 512
 
 
@@ -257,10 +259,10 @@ def _evaluate_rows(
     for o in range(len(system.outputs)):
         if system.kind == "sugeno":
             value = _sugeno_output(system, params, x, acts[o], o, outputs)
-        elif closed and closed_form.reach(system, o):  # the grid's, fewer flops
+        elif closed and cf.reach(system, o):  # the grid's, fewer flops
             default = system.default_values()[o]
             grid_path = partial(_grid_output, system, o=o, dtype=x.dtype)
-            value = closed_form.centroid(
+            value = cf.centroid(
                 system, params, acts[o], o, default, grid_path=grid_path
             )
         else:
@@ -289,14 +291,22 @@ def _chunked(fn, x, chunk: int = CHUNK):
     return out.reshape(n_chunks * chunk, *out.shape[2:])[:B]
 
 
-@jax.jit
-def evaluate(system: FuzzySystem, params: Params, x):
+@partial(jax.jit, static_argnames=("closed_form",))
+def evaluate(
+    system: FuzzySystem, params: Params, x, *, closed_form: bool | None = None
+):
     """Crisp outputs of ``system`` with ``params`` at inputs ``x``.
 
     Args:
         system: the static system.
         params: its parameters (``system.init_params()`` or tuned ones).
         x: inputs, shape ``(..., n_inputs)``, in the order of ``system.inputs``.
+        closed_form: how the sampled centroid of the outputs that
+            ``fuzzyjax.closed_form.reach`` allows is taken (static): ``None``
+            (default) in closed form from ``CLOSED_FORM_ROWS`` rows on, on the grid
+            below; ``True`` always in closed form (for a function of one row under
+            ``jax.vmap``, such as a controller inside a rollout); ``False`` always
+            on the grid. The numbers are the same.
 
     Returns:
         Outputs, shape ``(..., n_outputs)``, in the order of ``system.outputs``.
@@ -317,6 +327,10 @@ def evaluate(system: FuzzySystem, params: Params, x):
             "where no rule fires: lock_previous); evaluate it over a sequence of "
             "rows with fuzzyjax.evaluate_sequence"
         )
+    if closed_form not in (None, True, False):
+        raise ValueError(
+            f"closed_form must be None, True or False, got {closed_form!r}"
+        )
     system.check_params(params)
     x = _check_input(system, x)
     check_universes(system, x.dtype)
@@ -324,19 +338,8 @@ def evaluate(system: FuzzySystem, params: Params, x):
     batch = x.shape[:-1]
     rows = x.reshape(-1, x.shape[-1])
 
-    def run(closed: bool):
-        return _chunked(partial(_evaluate_rows, system, params, closed=closed), rows)
-
-    # The closed form where the static structure (and the batch size) allows it; with
-    # max aggregation the traced parameters must also keep their order, else the grid
-    # (the same numbers).
-    guard = closed_form.guard(system, params)
-    if rows.shape[0] < CLOSED_FORM_ROWS:
-        y = run(False)
-    elif guard is None:
-        y = run(True)
-    else:
-        y = jax.lax.cond(guard, lambda: run(True), lambda: run(False))
+    closed = rows.shape[0] >= CLOSED_FORM_ROWS if closed_form is None else closed_form
+    y = _chunked(partial(_evaluate_rows, system, params, closed=closed), rows)
     return y.reshape(*batch, len(system.outputs))
 
 

@@ -92,9 +92,9 @@ def test_paper_controller_float32_and_float64(optimised):
     assert np.abs(np.asarray(y - grid)).max() > 0
     np.testing.assert_allclose(y, closed, rtol=0, atol=1e-6 * spans(system).max())
     small = jnp.asarray(x[:8], jnp.float32)
-    np.testing.assert_allclose(
-        fj.evaluate(system, params, small), grid[:8], rtol=1e-6, atol=1e-4
-    )
+    # (the grid's sums in two compiled programs: float32 rounding, 1e-5 of range)
+    error = np.abs(np.asarray(fj.evaluate(system, params, small) - grid[:8]))
+    assert (error <= 1e-5 * spans(system)).all(), error
     with jax.enable_x64(True):
         system, params = presets.paper_controller(optimised, dtype=jnp.float64)
         closed, grid, mass = both(system, params, jnp.asarray(x, jnp.float64))
@@ -316,13 +316,18 @@ def test_traced_parameters_out_of_order_take_the_grid():
     wide["ZAV"] = jnp.array([-170.0, 0.0, 170.0])  # overlaps beyond its neighbours
     crowded = params._replace(outputs={**params.outputs, "omega": wide})
     assert not bool(closed_form.guard(system, crowded))
+    assert not bool(closed_form.guard(system, crowded, (1,)))
+    assert bool(closed_form.guard(system, crowded, (0,)))  # V keeps its order
     assert bool(closed_form.guard(system, params))
-    np.testing.assert_array_equal(
-        fj.evaluate(system, crowded, x), grid_only(system, crowded, x)
-    )
-    acts = (jnp.asarray([[0.9, 0.05, 1.0, 0.3, 0.2]], jnp.float32),) * 2
-    closed, grid, _ = from_activations(system, crowded, acts)
-    assert np.abs(np.asarray(closed - grid)).max() > 1.0  # the guard is needed
+    y, expected = fj.evaluate(system, crowded, x), grid_only(system, crowded, x)
+    np.testing.assert_array_equal(y[:, 1], expected[:, 1])  # omega: the grid's
+    assert np.abs(np.asarray(y[:, 0] - expected[:, 0])).max() > 0  # V: closed form
+    np.testing.assert_allclose(y[:, 0], expected[:, 0], rtol=0, atol=1e-5 * 20.0)
+    a = jnp.asarray([[0.9, 0.05, 1.0, 0.3, 0.2]], jnp.float32)
+    closed, grid, _ = from_activations(system, crowded, (a, a))
+    np.testing.assert_array_equal(closed[:, 1], grid[:, 1])  # guarded: the grid
+    unguarded = closed_form.centroid(system, crowded, a, 1, 0.0)  # (no grid_path)
+    assert np.abs(np.asarray(unguarded - grid[:, 1])).max() > 1.0  # it is needed
 
 
 def test_gradients_match_the_grid_and_finite_differences():

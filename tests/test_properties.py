@@ -28,11 +28,15 @@ SETTINGS = settings(max_examples=25, deadline=None)
 BATCH = 16
 POPULATION = 4
 FLOAT32_MAX = float(np.finfo(np.float32).max)
+# (as float32 holds them: hypothesis refuses a value the array's dtype would round)
+EXTREMES = [
+    float(np.float32(v)) for v in (FLOAT32_MAX, -FLOAT32_MAX, 1e30, -1e30, 1e-45)
+]
 
 # Any finite float32, with the extremes and the universes' neighbourhoods made likely.
 ANY_INPUT = st.one_of(
     st.floats(allow_nan=False, allow_infinity=False, width=32),
-    st.sampled_from([FLOAT32_MAX, -FLOAT32_MAX, 1e30, -1e30, 1e-45, 0.0]),
+    st.sampled_from([*EXTREMES, 0.0]),
     st.floats(-2.0, 2.0, width=32),
     st.floats(-400.0, 400.0, width=32),
 )
@@ -209,7 +213,7 @@ def _extreme_inputs(system):
     for v in system.inputs:
         lo, hi = v.universe
         width = hi - lo
-        choices = [FLOAT32_MAX, -FLOAT32_MAX, 1e30, -1e30, 1e-45]
+        choices = list(EXTREMES)
         choices += [hi + 1e4 * width, lo - 1e4 * width, hi + 1e-3, lo - 1e-3]
         columns.append(rng.choice(choices, BATCH))
     return np.stack(columns, axis=-1).astype(np.float32)

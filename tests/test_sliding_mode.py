@@ -173,8 +173,8 @@ def test_type2_controller_at_zero_footprint_commands_what_type1_does():
         )
 
     zero, wide, one = jax.jit(jax.vmap(both, (None, 0, 0)))(params, poses, references)
-    # The fuzzy outputs are equal bit for bit (tests/test_type2.py); the controllers'
-    # arithmetic around them is fused by XLA as it sees fit, which jax 0.8.0 rounds
-    # differently in the two programs (4 ulps at most).
-    np.testing.assert_allclose(zero, one, rtol=8 * np.finfo(np.float32).eps, atol=0)
+    # The fuzzy outputs on the grid are equal bit for bit (tests/test_type2.py); the
+    # type-1 controller takes its sampled centroids in closed form (the grid's sums
+    # computed another way: float32 rounding, about 1e-6 of the output's range).
+    np.testing.assert_allclose(zero, one, rtol=1e-5, atol=1e-5)
     assert np.all(np.isfinite(wide)) and not np.allclose(wide, one)

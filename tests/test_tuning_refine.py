@@ -158,3 +158,28 @@ def test_a_non_finite_start_gradient_is_reported_as_inf():
     result = refine.refine(kink, jnp.zeros(2), steps=2, learning_rate=0.1)
     assert np.isinf(float(result.start_grad_norm))
     assert float(result.cost) == 0.0
+
+
+@pytest.mark.parametrize(
+    "options",
+    [{}, {"noise_seeds": 3, "seed": 1}, {"noise_seeds": 3, "reduce": "quantile"}],
+)
+def test_population_costs_are_each_members_cost(options):
+    """The population innermost in the batched rollouts, the same numbers as each
+    member's own cost (in a Python loop)."""
+    objective = objectives.paper_objective(
+        ("straight", "lissajous"), duration=2.0, dtype="float32", **options
+    )
+    rng = np.random.default_rng(5)
+    population = jnp.asarray(
+        np.asarray(objectives.PUBLISHED_VECTOR) + rng.normal(0.0, 3.0, (5, 9)),
+        jnp.float32,
+    )
+    batch = np.asarray(jax.jit(objective.batch_path_costs)(population))
+    one = jax.jit(objective.path_costs)
+    loop = np.stack([np.asarray(one(d)) for d in population])
+    assert batch.shape == (5, 2) and len(np.unique(batch)) == batch.size
+    np.testing.assert_allclose(batch, loop, rtol=1e-6, atol=0)
+    np.testing.assert_allclose(
+        jax.jit(objective.batch_cost)(population), loop.mean(-1), rtol=1e-6, atol=0
+    )

@@ -189,56 +189,57 @@ def refine(
     project = (lambda p: p) if project is None else project
     value_and_grad = jax.value_and_grad(cost_fn)
 
-    def update(carry):
+    def select(flag, a, b):
+        return jax.tree.map(lambda x, y: jnp.where(flag, x, y), a, b)
+
+    def evaluate(carry):
+        """Evaluate the point ``index`` (keep-best), then update it unless this was
+        the last step or the best has been idle for ``patience`` updates."""
         p, opt_state, best_p, best_cost, index, best_index, grad_norm, idle = carry
         value, grad = value_and_grad(p)
         value = _finite(value)
         grad_norm = jnp.where(
             index == 0, _finite(optax.global_norm(grad)).astype(dtype), grad_norm
         )
-        moved = value < best_cost * (1 - tolerance)
         better = value < best_cost
-        best_p = jax.tree.map(lambda a, b: jnp.where(better, a, b), p, best_p)
+        best_p = select(better, p, best_p)
         best_cost = jnp.where(better, value, best_cost)
         best_index = jnp.where(better, index, best_index)
+        step = index < steps
+        if patience is not None:
+            step = step & (idle < patience)
+        moved = value < carry[3] * (1 - tolerance)
         idle = jnp.where(moved, 0, idle + 1)
         if needs_value_fn:
-            updates, opt_state = tx.update(
+            updates, new_state = tx.update(
                 grad, opt_state, p, value=value, grad=grad, value_fn=cost_fn
             )
         else:
-            updates, opt_state = tx.update(grad, opt_state, p)
-        p = project(optax.apply_updates(p, updates))
-        carry = (p, opt_state, best_p, best_cost, index + 1, best_index, grad_norm)
-        return (*carry, idle), value
+            updates, new_state = tx.update(grad, opt_state, p)
+        p = select(step, project(optax.apply_updates(p, updates)), p)
+        opt_state = select(step, new_state, opt_state)
+        done = ~step
+        carry = (p, opt_state, best_p, best_cost, index + step, best_index, grad_norm)
+        return (*carry, idle), (value, done)
 
-    def skip(carry):
-        return carry, inf
-
-    def body(carry, _):
-        if patience is None:
-            return update(carry)
-        return jax.lax.cond(carry[-1] >= patience, skip, update, carry)
+    def body(state, _):
+        carry, done = state  # (the last point too: no cost program of its own)
+        carry, (value, now_done) = jax.lax.cond(
+            done, lambda c: (c, (inf, True)), evaluate, carry
+        )
+        return (carry, done | now_done), value
 
     dtype = jnp.result_type(*jax.tree.leaves(params))
     inf = jnp.asarray(jnp.inf, dtype)
     zero = jnp.zeros((), jnp.int32)
     norm0 = jnp.zeros((), dtype)
+    if steps == 0:  # the start's cost alone
+        cost = _finite(cost_fn(params)).astype(dtype)
+        return RefineResult(params, cost, cost, cost[None], zero, zero, norm0)
     carry = (params, tx.init(params), params, inf, zero, zero, norm0, zero)
-    (p, _, best_p, best_cost, index, best_index, norm0, _), history = jax.lax.scan(
-        body, carry, None, length=steps
-    )
-    last = _finite(cost_fn(p))
-    better = last < best_cost
-    best_p = jax.tree.map(lambda a, b: jnp.where(better, a, b), p, best_p)
-    best_index = jnp.where(better, index, best_index)
-    best_cost = jnp.where(better, last, best_cost)
+    state = (carry, jnp.asarray(False))
+    (carry, _), history = jax.lax.scan(body, state, None, length=steps + 1)
+    _, _, best_p, best_cost, index, best_index, norm0, _ = carry
     history = history.astype(dtype)
-    if steps:
-        # After an early stop the last point is the iterate at ``index``.
-        history = history.at[jnp.minimum(index, steps - 1)].set(
-            jnp.where(index < steps, last.astype(dtype), history[-1])
-        )
-    history = jnp.concatenate([history, jnp.where(index < steps, inf, last)[None]])
-    start = history[0] if steps else last
+    start = history[0]
     return RefineResult(best_p, best_cost, start, history, best_index, index, norm0)

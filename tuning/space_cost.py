@@ -24,10 +24,20 @@ class SpaceCost:
             return z
         return self.space.lower + z * (self.space.upper - self.space.lower)
 
+    def decode(self, z):
+        return self.space.decode(self.vector(z))
+
     def __call__(self, z):
-        return self.cost(self.space.decode(self.vector(z)))
+        return self.cost(self.decode(z))
 
     def batch(self, population):
+        """Costs of a population (leading axis), ``(n,)``: the cost's own
+        ``population_cost(population, decode)`` where it has one (the tracking
+        objectives, which put the population innermost in their rollouts), else
+        ``jax.vmap``."""
+        population_cost = getattr(self.cost, "population_cost", None)
+        if population_cost is not None:
+            return population_cost(population, self.decode)
         return jax.vmap(self)(population)
 
     def project(self, z):

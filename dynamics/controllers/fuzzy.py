@@ -90,7 +90,7 @@ class FuzzyController:
     def body_velocity(self, params: FuzzyParams, pose, reference: Reference):
         """``(V, omega)`` in m/s and rad/s from the fuzzy system."""
         x = fuzzy_inputs(params.distance_scale, pose, reference)
-        y = fj.evaluate(self.system, params.fuzzy, x)
+        y = fj.evaluate(self.system, params.fuzzy, x, closed_form=True)
         return y[..., 0] / CM, jnp.radians(y[..., 1])
 
     def __call__(self, params: FuzzyParams, robot: Robot, pose, reference: Reference):

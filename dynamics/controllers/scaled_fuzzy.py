@@ -128,7 +128,7 @@ class ScaledFuzzyController:
         if isinstance(self.system, fj.Type2System):
             y = fj.evaluate_type2(self.system, params.fuzzy, x)
         else:
-            y = fj.evaluate(self.system, params.fuzzy, x)
+            y = fj.evaluate(self.system, params.fuzzy, x, closed_form=True)
         return params.output_gain * y + params.output_offset
 
 

@@ -178,7 +178,7 @@ class SlidingModeController:
         if self.switching == "sign":
             return jnp.sign(s)
         x = jnp.clip(s, -1.0, 1.0)[..., None]
-        return fj.evaluate(self.system, params.fuzzy, x)[..., 0]
+        return fj.evaluate(self.system, params.fuzzy, x, closed_form=True)[..., 0]
 
     def surfaces(self, params: SlidingModeParams, pose, reference: Reference):
         """``(s1, s2)`` at this pose."""

@@ -191,18 +191,40 @@ def in_order(system: FuzzySystem, params: Params, o: int):
     return jnp.asarray(_neighbour_only([r for r, _ in flanks], [f for _, f in flanks]))
 
 
-def guard(system: FuzzySystem, params: Params):
+@jax.custom_batching.custom_vmap
+def _everywhere(ok):
+    """``ok``, and under ``jax.vmap`` whether it holds for every member of the batch:
+    one unbatched predicate, so that a ``jax.lax.cond`` on it stays a branch (a
+    batched predicate would compute both branches)."""
+    return ok
+
+
+@_everywhere.def_vmap
+def _everywhere_vmap(axis_size, in_batched, ok):
+    return _everywhere(jnp.all(ok, axis=0) if in_batched[0] else ok), False
+
+
+def guard(system: FuzzySystem, params: Params, outputs=None):
     """The traced condition under which the closed form is exact, or ``None`` where
-    the static structure alone decides (no output in reach with ``max``)."""
+    the static structure alone decides (no output in reach with ``max``).
+
+    Args:
+        outputs: the output indices to check (default: every output in reach).
+
+    Under ``jax.vmap`` over the parameters the condition is one boolean for the whole
+    batch (every member keeps its order): a ``jax.lax.cond`` on it takes one branch.
+    """
     if system.aggregation != "max":
         return None
-    guarded = [o for o in range(len(system.outputs)) if reach(system, o)]
+    if outputs is None:
+        outputs = range(len(system.outputs))
+    guarded = [o for o in outputs if reach(system, o)]
     if not guarded:
         return None
     ok = in_order(system, params, guarded[0])
     for o in guarded[1:]:
         ok = ok & in_order(system, params, o)
-    return ok
+    return _everywhere(jax.lax.stop_gradient(ok))
 
 
 def _ratio(s0, s1, ref, default, bounds):
@@ -214,8 +236,8 @@ def _ratio(s0, s1, ref, default, bounds):
 
 
 def centroid(system, params, activation, o: int, default, sums=None, grid_path=None):
-    """Output ``o``'s centroid from the closed-form sums (``reach`` and, with ``max``
-    aggregation, ``guard`` must hold), shape ``(B,)``.
+    """Output ``o``'s centroid from the closed-form sums (``reach`` must hold), shape
+    ``(B,)``.
 
     Args:
         activation: the output's item activations, shape ``(B, n_items)``.
@@ -223,9 +245,13 @@ def centroid(system, params, activation, o: int, default, sums=None, grid_path=N
         sums: ``series.grid_sums`` (the sampled centroid, default) or
             ``series.integral_sums`` (the continuous one).
         grid_path: ``(params, activation) -> centroid`` on the grid, the same
-            function as the sampled closed form: where given, reverse-mode
-            derivatives are taken through it (the closed form's own derivative is
-            the same, but compiles far more slowly).
+            function as the sampled closed form. Where given, reverse-mode
+            differentiation runs the forward pass through it and takes its
+            derivative (the closed form's own is the same, but compiles far more
+            slowly), and with ``max`` aggregation it gives the value where the
+            traced parameters break the order that the closed form needs
+            (``guard``; the grid runs in one branch of a ``jax.lax.cond``).
+            Without it, ``guard`` must hold.
     """
     sums = sums or series.grid_sums
     var = system.outputs[o]
@@ -241,15 +267,22 @@ def centroid(system, params, activation, o: int, default, sums=None, grid_path=N
     if grid_path is None:
         return closed(params, activation)
 
-    @jax.custom_vjp
-    def value(params, activation):
-        return closed(params, activation)
+    def guarded(params, activation):
+        result = closed(params, activation)
+        ok = guard(system, params, (o,))
+        if ok is None:
+            return result
+        # The grid inside the branch, the closed form outside: XLA fuses the closed
+        # form with the rule firing, and the grid runs only where the order breaks.
+        on_grid = jax.lax.cond(
+            ok, lambda p, a: jnp.zeros_like(result), grid_path, params, activation
+        )
+        return jnp.where(ok, result, on_grid)
 
-    def forward(params, activation):
-        return closed(params, activation), (params, activation)
-
-    def backward(residuals, cotangent):
-        return jax.vjp(grid_path, *residuals)[1](cotangent)
-
-    value.defvjp(forward, backward)
+    # Differentiated, the forward pass runs on the grid and keeps its residuals for
+    # the backward pass: the same numbers, and a program no larger than the grid's.
+    value = jax.custom_vjp(guarded)
+    value.defvjp(
+        lambda p, a: jax.vjp(grid_path, p, a), lambda pullback, ct: pullback(ct)
+    )
     return value(params, activation)

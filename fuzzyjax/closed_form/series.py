@@ -15,8 +15,10 @@ centroid's moments): the point counts become lengths.
 
 from __future__ import annotations
 
+from functools import partial
 from typing import NamedTuple
 
+import jax
 import jax.numpy as jnp
 
 from .. import defuzzify as dz
@@ -154,6 +156,7 @@ def _lines(a, b, c, d, height, slope_r, slope_f):
     return rise, top, fall
 
 
+@partial(jax.jit, static_argnums=0)
 def grid_sums(grid: Grid, tent: Tent):
     """``(sum mu(z_k), sum (z_k - ref) mu(z_k))`` of the tent over the grid."""
     a, b, c, d, height, slope_r, slope_f = knots(tent)
@@ -179,6 +182,7 @@ def grid_sums(grid: Grid, tent: Tent):
     return s0, s1
 
 
+@partial(jax.jit, static_argnums=0)
 def integral_sums(grid: Grid, tent: Tent):
     """``(integral mu, integral (z - ref) mu)`` of the tent over the universe."""
     a, b, c, d, height, slope_r, slope_f = knots(tent)

@@ -143,11 +143,36 @@ class TrackingObjective:
 
     def batch_cost(self, population):
         """Costs of a population (leading axis), ``(n,)``."""
-        return jax.vmap(self)(population)
+        return self.population_cost(population)
 
-    def batch_path_costs(self, population):
-        """Per-path costs of a population, ``(n, num_paths)``."""
-        return jax.vmap(self.path_costs)(population)
+    def batch_path_costs(self, population, decode=None):
+        """Per-path costs of a population, ``(n, num_paths)``: ``path_costs`` of
+        each member (of ``decode(member)``, where given).
+
+        The population is the innermost batch of the rollouts: XLA vectorises the
+        minor axis of every array, and the population is the widest (twice as
+        fast at 64 controllers x 4 paths as the paths innermost)."""
+
+        def cost(d, path, key):
+            d = d if decode is None else decode(d)
+            return self._one(self.params_fn(d), path, key)
+
+        def members(path, key):  # (n,)
+            return jax.vmap(lambda d: cost(d, path, key))(population)
+
+        if self.noise is None:
+            return jax.vmap(lambda p: members(p, None))(self.paths).T
+        per_seed = jax.vmap(lambda p: jax.vmap(lambda k: members(p, k))(self.keys))(
+            self.paths
+        )  # (num_paths, S, n)
+        if self.reduce == "mean":
+            return jnp.mean(per_seed, axis=1).T
+        return jnp.quantile(per_seed, self.quantile, axis=1).T
+
+    def population_cost(self, population, decode=None):
+        """``batch_cost`` of ``decode(member)`` for each member (``SpaceCost.batch``
+        calls it with its space's decoder)."""
+        return jnp.mean(self.batch_path_costs(population, decode), axis=-1)
 
     def jitted(self, name: str):
         """A jitted method (``"cost"``, ``"path_costs"``, ``"batch_cost"``,
