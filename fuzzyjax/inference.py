@@ -51,9 +51,8 @@ from .system import FuzzySystem, Params
 
 # Rows per chunk for large batches: the (chunk, terms, grid) work stays in cache.
 CHUNK = 2048
-# Batches from this many rows take the closed-form centroid where it applies (unless
-# ``evaluate``'s ``closed_form`` says otherwise): fewer flops per row, a longer compile,
-# and on a few rows no faster than the grid pass.
+# Batches from this many rows take the closed-form centroid where it applies: fewer
+# flops per row, a longer compile, and on a few rows no faster than the grid pass.
 CLOSED_FORM_ROWS = 512
 
 
@@ -328,16 +327,13 @@ def evaluate(
             "rows with fuzzyjax.evaluate_sequence"
         )
     if closed_form not in (None, True, False):
-        raise ValueError(
-            f"closed_form must be None, True or False, got {closed_form!r}"
-        )
+        raise ValueError(f"closed_form must be None, True or False: {closed_form!r}")
     system.check_params(params)
     x = _check_input(system, x)
     check_universes(system, x.dtype)
     params, x = saturated((params, x))  # gradients never overflow to inf or NaN
     batch = x.shape[:-1]
     rows = x.reshape(-1, x.shape[-1])
-
     closed = rows.shape[0] >= CLOSED_FORM_ROWS if closed_form is None else closed_form
     y = _chunked(partial(_evaluate_rows, system, params, closed=closed), rows)
     return y.reshape(*batch, len(system.outputs))

@@ -201,15 +201,15 @@ def refine(
         grad_norm = jnp.where(
             index == 0, _finite(optax.global_norm(grad)).astype(dtype), grad_norm
         )
+        step = index < steps
+        if patience is not None:
+            step = step & (idle < patience)
+        moved = value < best_cost * (1 - tolerance)
+        idle = jnp.where(moved, 0, idle + 1)
         better = value < best_cost
         best_p = select(better, p, best_p)
         best_cost = jnp.where(better, value, best_cost)
         best_index = jnp.where(better, index, best_index)
-        step = index < steps
-        if patience is not None:
-            step = step & (idle < patience)
-        moved = value < carry[3] * (1 - tolerance)
-        idle = jnp.where(moved, 0, idle + 1)
         if needs_value_fn:
             updates, new_state = tx.update(
                 grad, opt_state, p, value=value, grad=grad, value_fn=cost_fn
