@@ -111,3 +111,19 @@ def test_type2_mapping_round_trips():
     np.testing.assert_allclose(ts.type2_vector(decode(y)), y, atol=1e-4)
     for f in decode(y).fuzzy.footprint.values():
         assert float(f) == pytest.approx(0.5)
+
+
+def test_type2_tuned_as_the_experiment_evaluates_it():
+    """The swarm tunes the type-2 FLC with the type reduction that the experiment's
+    type-2 rows evaluate it with (the published-peaks row and the tuned one)."""
+    from tuning.paper import experiment
+
+    tuned = tc.spec("fuzzy_type2").make(None)[0].system
+    vector = [*ts.TYPE2_PUBLISHED_VECTOR]
+    rows, *_ = experiment.entries(
+        {"tuning": {"vector": vector[:9]}, "tuning_type2": {"vector": vector}}
+    )
+    evaluated = {r.key: r.controller.system for r in rows if r.key.startswith("type2")}
+    assert set(evaluated) == {"type2_flc", "type2_tuned"}
+    assert tuned.type_reduction == ts.TYPE2_REDUCTION == "exhaustive"
+    assert all(s.type_reduction == tuned.type_reduction for s in evaluated.values())

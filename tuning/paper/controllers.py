@@ -54,7 +54,9 @@ def _sliding_mode(dtype):
 
 def _fuzzy_type2(dtype):
     controller, base = fuzzy_type2.paper_fuzzy_type2(
-        spaces.TYPE2_DEFAULT_FOOTPRINT, dtype=dtype
+        spaces.TYPE2_DEFAULT_FOOTPRINT,
+        type_reduction=spaces.TYPE2_REDUCTION,
+        dtype=dtype,
     )
     return controller, spaces.type2_space(base, dtype)
 

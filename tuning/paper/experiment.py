@@ -158,7 +158,7 @@ def entries(records: dict):
     import fuzzyjax as fj
 
     from .. import rulebase
-    from .spaces import type2_space
+    from .spaces import TYPE2_REDUCTION, type2_space
 
     record = records["tuning"]
     rows = baseline_entries()
@@ -181,10 +181,8 @@ def entries(records: dict):
         Entry(
             "type2_flc",
             "Interval type-2 FLC (published peaks, footprint 0.1)",
-            # exhaustive type reduction: the same values as Karnik-Mendel, faster
-            # under vmap (no data-dependent loop)
             *dyn.controllers.make(
-                "fuzzy_type2", footprint=0.1, type_reduction="exhaustive"
+                "fuzzy_type2", footprint=0.1, type_reduction=TYPE2_REDUCTION
             ),
         ),
     ]
@@ -197,7 +195,7 @@ def entries(records: dict):
         rows.append(fuzzy_entry("flc_robust", label, system, robust))
     if "tuning_type2" in records:
         controller, base = dyn.controllers.make(
-            "fuzzy_type2", footprint=0.1, type_reduction="exhaustive"
+            "fuzzy_type2", footprint=0.1, type_reduction=TYPE2_REDUCTION
         )
         vector = jnp.asarray(records["tuning_type2"]["vector"], jnp.float32)
         tuned_type2 = type2_space(base).decode(vector)

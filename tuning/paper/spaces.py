@@ -130,6 +130,11 @@ def smc_vector(params: sliding_mode.SlidingModeParams):
 TYPE2_NAMES = (*VECTOR_NAMES, "footprint_percent")
 TYPE2_MAX_FOOTPRINT = 0.5
 TYPE2_DEFAULT_FOOTPRINT = 0.1
+# The type reduction of the tuned and evaluated type-2 FLC: every switch point at
+# once, the same interval as Karnik-Mendel (the smallest and the largest centroid
+# over the switch points) without a data-dependent loop, which under vmap runs
+# until the slowest row has converged (2.2x the swarm's time, measured).
+TYPE2_REDUCTION = "exhaustive"
 TYPE2_LOWER = (*PAPER_LOWER, 0.0)
 TYPE2_UPPER = (*PAPER_UPPER, 100.0 * TYPE2_MAX_FOOTPRINT)
 TYPE2_DEFAULT_VECTOR = (*DEFAULT_VECTOR, 100.0 * TYPE2_DEFAULT_FOOTPRINT)
