@@ -77,6 +77,9 @@ def _scan(
     n = jax.tree.leaves(reference)[0].shape[0]
     dtype = jnp.result_type(*jax.tree.leaves(state0))
     steps = jnp.arange(n)
+    prepare = getattr(controller, "prepare", None)
+    if prepare is not None:  # the work on the parameters alone, once, not per step
+        params = prepare(params)
 
     def body(carry, xs):
         state, sum_sq = carry

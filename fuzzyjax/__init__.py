@@ -32,6 +32,8 @@ from .partition import ordered_peaks as ordered_peaks
 from .partition import partition_term_parameters as partition_term_parameters
 from .partition import strong_partition as strong_partition
 from .partition import unordered_from_peaks as unordered_from_peaks
+from .prepared import Prepared as Prepared
+from .prepared import prepare as prepare
 from .rules import Rule as Rule
 from .rules import parse_rule as parse_rule
 from .rules import rules_from_table as rules_from_table

@@ -34,6 +34,20 @@ from .norms import SNORMS, TNORMS
 from .system import FuzzySystem
 
 
+def _groups(variable) -> dict[tuple, list[int]]:
+    """The terms of ``variable`` by shape (and number of parameters), static."""
+    groups: dict[tuple, list[int]] = {}
+    for k, t in enumerate(variable.terms):
+        key = (t.shape, k) if t.shape == FUNCTION else (t.shape, len(t.parameters))
+        groups.setdefault(key, []).append(k)
+    return groups
+
+
+def term_order(variable) -> tuple[int, ...]:
+    """The term index of each column of ``sample_terms``'s degrees (static)."""
+    return tuple(k for members in _groups(variable).values() for k in members)
+
+
 def sample_terms(variable, block: dict, values):
     """Degrees of ``values`` (shape ``(N,)``) in every term of ``variable``.
 
@@ -47,10 +61,7 @@ def sample_terms(variable, block: dict, values):
     """
     if not variable.terms:  # an input only Sugeno linear consequents read
         return jnp.zeros((values.shape[0], 0), values.dtype), ()
-    groups: dict[tuple, list[int]] = {}
-    for k, t in enumerate(variable.terms):
-        key = (t.shape, k) if t.shape == FUNCTION else (t.shape, len(t.parameters))
-        groups.setdefault(key, []).append(k)
+    groups = _groups(variable)
     parts, order = [], []
     for (shape, _), members in groups.items():
         if shape == FUNCTION:  # fuzzylite's Function of x, clipped to a degree

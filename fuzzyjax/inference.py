@@ -39,7 +39,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from . import aggregation, firing, gathered, log_firing
+from . import aggregation, firing, gathered, log_firing, prepared
 from . import closed_form as cf
 from . import defuzzify as dz
 from . import operators as op
@@ -111,26 +111,25 @@ def fuzzify(system: FuzzySystem, params: Params, x):
     return tuple(result)
 
 
-def _output_grid(system: FuzzySystem, o: int, dtype):
-    var = system.outputs[o]
-    return dz.grid(var.universe, system.resolution_of(o), system.grid).astype(dtype)
+_output_grid = prepared.output_points
 
 
-def _aggregated_set(system: FuzzySystem, params: Params, activation, o: int, z):
+def _aggregated_set(system, params: Params, activation, o: int, z, degrees=None):
     """The aggregated output set of output ``o`` on its grid, shape ``(B, G)``.
 
     Args:
         activation: the activations of the output's items (``firing.items``), shape
             ``(B, n_items)``.
-
-    A static loop of elementwise operations on ``(B, G)`` arrays, which XLA fuses into
-    one pass over the grid.
+        degrees: the output's terms sampled on ``z`` (``prepared.sample_output``),
+            or ``None`` to sample them here.
     """
     plan = firing.items(system, o)
     if not plan:
         return jnp.zeros((activation.shape[0], z.shape[0]), z.dtype)
     var = system.outputs[o]
-    degrees, order = firing.sample_terms(var, params.outputs[var.name], z)  # (G, J)
+    order = firing.term_order(var)
+    if degrees is None:  # (G, J)
+        degrees = firing.sample_terms(var, params.outputs[var.name], z)[0]
     if aggregation.applies(system, o):  # (cost independent of the rule count)
         by_term = degrees.T[np.argsort(order)]  # (J, G)
         return aggregation.aggregate(system, o, activation, by_term)
@@ -216,10 +215,10 @@ def _sugeno_output(
     return dz.SUGENO[system.defuzzifier_of(o)](activation, values, default)
 
 
-def _grid_output(system: FuzzySystem, params: Params, activation, *, o: int, dtype):
+def _grid_output(system, params: Params, activation, degrees=None, *, o: int, dtype):
     """Output ``o`` defuzzified from its aggregated set sampled on the grid."""
     z = _output_grid(system, o, dtype)
-    agg = _aggregated_set(system, params, activation, o, z)
+    agg = _aggregated_set(system, params, activation, o, z, degrees)
     default = system.default_values()[o]
     return dz.MAMDANI[system.defuzzifier_of(o)](agg, z, default)
 
@@ -241,19 +240,19 @@ def linear_activations(system: FuzzySystem):
     )
 
 
-def _evaluate_rows(
-    system: FuzzySystem, params: Params, x, closed: bool = True, previous=None
-):
+def _evaluate_rows(system, params, x, closed=True, previous=None, degrees=None):
     """Outputs ``(B, n_outputs)`` of rows ``x``. With ``previous``, ``(values,
     valid)`` of shape ``(B, n_outputs)`` each, an output with ``lock_previous``
     keeps its valid previous value where none of its rules fired, and the result
-    is ``(outputs, fired)`` (``fired``: whether a rule fired, per output)."""
+    is ``(outputs, fired)`` (``fired``: whether a rule fired, per output).
+    ``degrees``: ``Prepared.degrees``, the output sets already sampled."""
     fire = (
         log_firing.relative_activations
         if log_firing.applies(system)
         else linear_activations(system)
     )
     acts = fire(system, params.inputs, params.rule_weights, x)
+    sets = degrees or (None,) * len(system.outputs)
     outputs, fired = [], []
     for o in range(len(system.outputs)):
         if system.kind == "sugeno":
@@ -262,10 +261,10 @@ def _evaluate_rows(
             default = system.default_values()[o]
             grid_path = partial(_grid_output, system, o=o, dtype=x.dtype)
             value = cf.centroid(
-                system, params, acts[o], o, default, grid_path=grid_path
+                system, params, acts[o], o, default, None, grid_path, sets[o]
             )
         else:
-            value = _grid_output(system, params, acts[o], o=o, dtype=x.dtype)
+            value = _grid_output(system, params, acts[o], sets[o], o=o, dtype=x.dtype)
         if previous is not None:
             fired.append(~dz.is_empty(jnp.sum(acts[o], axis=-1)))
             if system.lock_previous[o]:  # (the outputs after it read the kept one)
@@ -298,7 +297,8 @@ def evaluate(
 
     Args:
         system: the static system.
-        params: its parameters (``system.init_params()`` or tuned ones).
+        params: its parameters (``system.init_params()`` or tuned ones), or the
+            same ``fuzzyjax.prepare``d (for many calls, as in a closed loop).
         x: inputs, shape ``(..., n_inputs)``, in the order of ``system.inputs``.
         closed_form: how the sampled centroid of the outputs that
             ``fuzzyjax.closed_form.reach`` allows is taken (static): ``None``
@@ -328,14 +328,15 @@ def evaluate(
         )
     if closed_form not in (None, True, False):
         raise ValueError(f"closed_form must be None, True or False: {closed_form!r}")
-    system.check_params(params)
     x = _check_input(system, x)
+    params, degrees = prepared.split(params, x.dtype)
+    system.check_params(params)
     check_universes(system, x.dtype)
     params, x = saturated((params, x))  # gradients never overflow to inf or NaN
     batch = x.shape[:-1]
     rows = x.reshape(-1, x.shape[-1])
     closed = rows.shape[0] >= CLOSED_FORM_ROWS if closed_form is None else closed_form
-    y = _chunked(partial(_evaluate_rows, system, params, closed=closed), rows)
+    y = _chunked(partial(_evaluate_rows, system, params, closed, None, degrees), rows)
     return y.reshape(*batch, len(system.outputs))
 
 

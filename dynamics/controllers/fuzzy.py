@@ -87,6 +87,11 @@ class FuzzyController:
         fuzzy = self.system.init_params(dtype) if fuzzy is None else fuzzy
         return FuzzyParams(fuzzy, _array(distance_scale, dtype))
 
+    def prepare(self, params: FuzzyParams) -> FuzzyParams:
+        """``params`` with the output sets sampled (``fuzzyjax.prepare``): the closed
+        loop calls it once, before its steps."""
+        return params._replace(fuzzy=fj.prepare(self.system, params.fuzzy))
+
     def body_velocity(self, params: FuzzyParams, pose, reference: Reference):
         """``(V, omega)`` in m/s and rad/s from the fuzzy system."""
         x = fuzzy_inputs(params.distance_scale, pose, reference)

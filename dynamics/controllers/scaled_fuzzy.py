@@ -117,6 +117,13 @@ class ScaledFuzzyController:
             _vector(output_offset, n_out, "output_offset", dtype),
         )
 
+    def prepare(self, params: ScaledFuzzyParams) -> ScaledFuzzyParams:
+        """``params`` with the output sets sampled (``fuzzyjax.prepare``; type-1): the
+        closed loop calls it once, before its steps."""
+        if isinstance(self.system, fj.Type2System):
+            return params
+        return params._replace(fuzzy=fj.prepare(self.system, params.fuzzy))
+
     def __call__(self, params: ScaledFuzzyParams, plant_params, observation, reference):
         if jnp.shape(observation)[-1:] != (self.num_inputs,):
             raise ValueError(

@@ -173,6 +173,13 @@ class SlidingModeController:
             **{k: _array(values[k], dtype) for k in GAIN_NAMES}, fuzzy=fuzzy
         )
 
+    def prepare(self, params: SlidingModeParams) -> SlidingModeParams:
+        """``params`` with the switching system's output sets sampled
+        (``fuzzyjax.prepare``): the closed loop calls it once, before its steps."""
+        if self.switching == "sign":
+            return params
+        return params._replace(fuzzy=fj.prepare(self.system, params.fuzzy))
+
     def switch(self, params: SlidingModeParams, s):
         """The switching term ``phi(s)`` of normalised surfaces ``s`` (any shape)."""
         if self.switching == "sign":

@@ -235,7 +235,9 @@ def _ratio(s0, s1, ref, default, bounds):
     return jnp.where(empty, default, value)
 
 
-def centroid(system, params, activation, o: int, default, sums=None, grid_path=None):
+def centroid(
+    system, params, activation, o: int, default, sums=None, grid_path=None, sets=None
+):
     """Output ``o``'s centroid from the closed-form sums (``reach`` must hold), shape
     ``(B,)``.
 
@@ -252,6 +254,8 @@ def centroid(system, params, activation, o: int, default, sums=None, grid_path=N
             traced parameters break the order that the closed form needs
             (``guard``; the grid runs in one branch of a ``jax.lax.cond``).
             Without it, ``guard`` must hold.
+        sets: the output's terms sampled on the grid, passed to ``grid_path`` as its
+            third argument where given (``fuzzyjax.prepare``).
     """
     sums = sums or series.grid_sums
     var = system.outputs[o]
@@ -267,7 +271,10 @@ def centroid(system, params, activation, o: int, default, sums=None, grid_path=N
     if grid_path is None:
         return closed(params, activation)
 
-    def guarded(params, activation):
+    def grid(params, activation, sets):
+        return grid_path(params, activation, *(() if sets is None else (sets,)))
+
+    def guarded(params, activation, sets):
         result = closed(params, activation)
         ok = guard(system, params, (o,))
         if ok is None:
@@ -275,14 +282,12 @@ def centroid(system, params, activation, o: int, default, sums=None, grid_path=N
         # The grid inside the branch, the closed form outside: XLA fuses the closed
         # form with the rule firing, and the grid runs only where the order breaks.
         on_grid = jax.lax.cond(
-            ok, lambda p, a: jnp.zeros_like(result), grid_path, params, activation
+            ok, lambda *_: jnp.zeros_like(result), grid, params, activation, sets
         )
         return jnp.where(ok, result, on_grid)
 
     # Differentiated, the forward pass runs on the grid and keeps its residuals for
     # the backward pass: the same numbers, and a program no larger than the grid's.
     value = jax.custom_vjp(guarded)
-    value.defvjp(
-        lambda p, a: jax.vjp(grid_path, p, a), lambda pullback, ct: pullback(ct)
-    )
-    return value(params, activation)
+    value.defvjp(lambda *args: jax.vjp(grid, *args), lambda pullback, ct: pullback(ct))
+    return value(params, activation, sets)

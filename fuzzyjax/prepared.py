@@ -1,0 +1,84 @@
+"""Parameters prepared for many evaluations: every Mamdani output's terms sampled on
+its grid once.
+
+A closed loop evaluates the same system with the same parameters at every step.
+Sampled inside the step, the consequent sets are computed again at every step, and
+reverse-mode differentiation carries their derivative back to the parameters at
+every step. ``prepare`` samples them once, before the loop (``dynamics`` does this for
+its fuzzy controllers), and ``fuzzyjax.evaluate`` takes the result in place of the
+parameters: the same outputs, bit for bit, and the same gradient, summed in another
+order.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+
+from . import defuzzify as dz
+from . import firing
+from .saturate import saturated
+from .system import FuzzySystem, Params
+
+
+class Prepared(NamedTuple):
+    """Parameters with their output sets sampled.
+
+    Attributes:
+        params: the system's ``Params``.
+        degrees: per output, its terms' degrees on its grid, ``(G, n_terms)`` in
+            ``firing.term_order``; ``None`` for a Sugeno output.
+    """
+
+    params: Params
+    degrees: tuple
+
+
+def output_points(system: FuzzySystem, o: int, dtype):
+    """Output ``o``'s grid in ``dtype``, as ``evaluate`` samples it."""
+    var = system.outputs[o]
+    return dz.grid(var.universe, system.resolution_of(o), system.grid).astype(dtype)
+
+
+def sample_output(system: FuzzySystem, params: Params, o: int, dtype):
+    """Output ``o``'s terms on its grid, ``(G, n_terms)`` in ``firing.term_order``."""
+    var = system.outputs[o]
+    z = output_points(system, o, dtype)
+    return firing.sample_terms(var, params.outputs[var.name], z)[0]
+
+
+def prepare(system: FuzzySystem, params: Params, dtype=None) -> Prepared:
+    """``params`` with every Mamdani output's terms sampled on its grid.
+
+    Args:
+        system: the static system.
+        params: its parameters.
+        dtype: the dtype of the inputs it will be evaluated at (default: the
+            parameters'); ``evaluate`` at inputs of another dtype samples again.
+
+    Returns:
+        ``Prepared``, which ``fuzzyjax.evaluate`` takes in place of ``params``.
+    """
+    system.check_params(params)
+    if dtype is None:
+        dtype = jnp.result_type(*jax.tree.leaves(params.outputs), float)
+    params = saturated(params)  # as evaluate: gradients never overflow
+    mamdani = system.kind == "mamdani"
+    return Prepared(
+        params,
+        tuple(
+            sample_output(system, params, o, dtype) if mamdani else None
+            for o in range(len(system.outputs))
+        ),
+    )
+
+
+def split(params, dtype):
+    """``(params, degrees)``: the degrees of a ``Prepared`` sampled in ``dtype``, else
+    ``None``."""
+    if not isinstance(params, Prepared):
+        return params, None
+    same = all(d is None or d.dtype == dtype for d in params.degrees)
+    return params.params, params.degrees if same else None
