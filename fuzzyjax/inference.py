@@ -120,8 +120,7 @@ def _aggregated_set(system, params: Params, activation, o: int, z, degrees=None)
     Args:
         activation: the activations of the output's items (``firing.items``), shape
             ``(B, n_items)``.
-        degrees: the output's terms sampled on ``z`` (``prepared.sample_output``),
-            or ``None`` to sample them here.
+        degrees: the output's terms sampled on ``z`` (``None``: sampled here).
     """
     plan = firing.items(system, o)
     if not plan:
@@ -148,8 +147,7 @@ def aggregate_sets(system: FuzzySystem, activation, sets):
     # the barrier XLA fuses the rule evaluation and the membership functions into it
     # and recomputes them at every (input, grid point).
     activation, sets = jax.lax.optimization_barrier((activation, sets))
-    # (min and max as selects: the operands are never NaN, and the loop runs about
-    # three times faster than with NaN-propagating jnp.minimum / jnp.maximum)
+    # min and max as selects (operands never NaN): 3x faster than jnp.minimum/maximum
     agg = None
     for k in range(sets.shape[0]):
         a, mu = activation[:, k : k + 1], sets[k][None, :]
@@ -336,7 +334,9 @@ def evaluate(
     batch = x.shape[:-1]
     rows = x.reshape(-1, x.shape[-1])
     closed = rows.shape[0] >= CLOSED_FORM_ROWS if closed_form is None else closed_form
-    y = _chunked(partial(_evaluate_rows, system, params, closed, None, degrees), rows)
+    y = _chunked(
+        partial(_evaluate_rows, system, params, closed=closed, degrees=degrees), rows
+    )
     return y.reshape(*batch, len(system.outputs))
 
 
