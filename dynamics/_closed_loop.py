@@ -7,6 +7,12 @@ plant's actuator limits and the state integrates over ``dt`` (see
 ``dynamics.plant``). ``closed_loop`` returns every trace (``Run``);
 ``closed_loop_cost`` only the RMS of the error, with nothing stored per step.
 
+A controller may define ``prepare(params) -> params``: the loop calls it once, before
+its steps, and passes the result to every step (the fuzzy controllers sample their
+output sets there, ``fuzzyjax.prepare``, instead of at every step; their gradients
+then carry the sets' derivative back to the parameters once). It must not change
+what the controller computes.
+
 Both are pure, unbatched and jitted: ``jax.vmap`` them over controller parameters,
 plant parameters, references, initial states and noise keys; ``jax.grad`` them
 with respect to any of those. ``truncate=k`` stops the gradient through the state

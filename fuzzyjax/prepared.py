@@ -53,14 +53,20 @@ def prepare(system: FuzzySystem, params: Params, dtype=None) -> Prepared:
     """``params`` with every Mamdani output's terms sampled on its grid.
 
     Args:
-        system: the static system.
+        system: the static system (or a ``fuzzyjax.Type2System``: its lower and
+            upper output sets are sampled).
         params: its parameters.
         dtype: the dtype of the inputs it will be evaluated at (default: the
             parameters'); ``evaluate`` at inputs of another dtype samples again.
 
     Returns:
-        ``Prepared``, which ``fuzzyjax.evaluate`` takes in place of ``params``.
+        ``Prepared`` (``fuzzyjax.type2.Type2Prepared``), which ``fuzzyjax.evaluate``
+        (``evaluate_type2``) takes in place of ``params``.
     """
+    from .type2 import Type2System, prepare_type2
+
+    if isinstance(system, Type2System):
+        return prepare_type2(system, params, dtype)
     system.check_params(params)
     if dtype is None:
         dtype = jnp.result_type(*jax.tree.leaves(params.outputs), float)

@@ -100,7 +100,7 @@ class Unprepared:
 jax.tree_util.register_static(Unprepared)
 
 
-@pytest.mark.parametrize("name", ["fuzzy", "sliding_mode"])
+@pytest.mark.parametrize("name", ["fuzzy", "sliding_mode", "fuzzy_type2"])
 def test_closed_loop_prepares_without_changing_the_rollout(name):
     controller, params = dyn.controllers.make(name)
     assert hasattr(controller, "prepare")
@@ -117,3 +117,36 @@ def test_closed_loop_prepares_without_changing_the_rollout(name):
     got, want = grad(controller, params), grad(Unprepared(controller), params)
     for g, w in zip(jax.tree.leaves(got), jax.tree.leaves(want), strict=True):
         np.testing.assert_allclose(g, w, rtol=1e-4, atol=1e-5 * np.abs(w).max())
+
+
+@pytest.mark.parametrize("method", ["km", "exhaustive"])
+def test_type2_prepared_is_evaluate_type2_bit_for_bit(method):
+    system, params = fj.paper_controller_type2(0.2, type_reduction=method)
+    x = inputs(system.base, 300, seed=5)
+    prepared = fj.prepare(system, params)
+    assert isinstance(prepared, fj.type2.Type2Prepared)
+    np.testing.assert_array_equal(
+        fj.evaluate_type2(system, prepared, x), fj.evaluate_type2(system, params, x)
+    )
+    got, want = fj.type_reduce(system, prepared, x), fj.type_reduce(system, params, x)
+    for g, w in zip(got, want, strict=True):
+        np.testing.assert_array_equal(g, w)
+
+    def loss(p, prepare):
+        q = fj.prepare(system, p) if prepare else p
+        return jnp.sum(fj.evaluate_type2(system, q, x[:40]) ** 2)
+
+    want = jax.grad(loss)(params, False)
+    got = jax.grad(loss)(params, True)
+    for g, w in zip(jax.tree.leaves(got), jax.tree.leaves(want), strict=True):
+        np.testing.assert_allclose(g, w, rtol=2e-5, atol=1e-6 * np.abs(w).max())
+    # bounds that would be wrong if they were used in another dtype
+    wrong = prepared._replace(
+        bounds=tuple((lo * 0.5, hi) for lo, hi in prepared.bounds)
+    )
+    with jax.enable_x64():
+        x64 = inputs(system.base, 20, dtype=jnp.float64)
+        np.testing.assert_array_equal(
+            fj.evaluate_type2(system, wrong, x64),
+            fj.evaluate_type2(system, params, x64),
+        )

@@ -75,6 +75,11 @@ class Type2FuzzyController:
         fuzzy = self.system.init_params(dtype=dtype) if fuzzy is None else fuzzy
         return Type2FuzzyParams(fuzzy, _array(distance_scale, dtype))
 
+    def prepare(self, params: Type2FuzzyParams) -> Type2FuzzyParams:
+        """``params`` with the lower and upper output sets sampled
+        (``fuzzyjax.prepare``): the closed loop calls it once, before its steps."""
+        return params._replace(fuzzy=fj.prepare(self.system, params.fuzzy))
+
     def body_velocity(self, params: Type2FuzzyParams, pose, reference: Reference):
         """``(V, omega)`` in m/s and rad/s from the type-2 system."""
         x = fuzzy_inputs(params.distance_scale, pose, reference)

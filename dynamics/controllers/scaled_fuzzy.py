@@ -118,10 +118,8 @@ class ScaledFuzzyController:
         )
 
     def prepare(self, params: ScaledFuzzyParams) -> ScaledFuzzyParams:
-        """``params`` with the output sets sampled (``fuzzyjax.prepare``; type-1): the
-        closed loop calls it once, before its steps."""
-        if isinstance(self.system, fj.Type2System):
-            return params
+        """``params`` with the output sets sampled (``fuzzyjax.prepare``): the closed
+        loop calls it once, before its steps."""
         return params._replace(fuzzy=fj.prepare(self.system, params.fuzzy))
 
     def __call__(self, params: ScaledFuzzyParams, plant_params, observation, reference):

@@ -55,10 +55,12 @@ universe's midpoint unless set), never NaN.
 """
 
 from .footprint import term_bounds as term_bounds
+from .inference import Type2Prepared as Type2Prepared
 from .inference import evaluate_type2 as evaluate_type2
 from .inference import firing_intervals as firing_intervals
 from .inference import output_sets_type2 as output_sets_type2
 from .inference import paper_controller_type2 as paper_controller_type2
+from .inference import prepare_type2 as prepare_type2
 from .inference import type_reduce as type_reduce
 from .reduction import interval_centroid as interval_centroid
 from .system import BLURS as BLURS

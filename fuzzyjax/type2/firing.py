@@ -81,21 +81,30 @@ def _item_activations(system: FuzzySystem, strength, o: int):
     return jnp.stack(acts, axis=-1)
 
 
-def _output_bounds(system: Type2System, params: Type2Params, lower, upper, o, z):
-    """Lower and upper aggregated sets of output ``o`` on grid ``z``, ``(B, G)``."""
-    base = system.base
-    plan = firing.items(base, o)
-    if not plan:
-        empty = jnp.zeros((lower.shape[0], z.shape[0]), z.dtype)
-        return empty, empty
-    var = base.outputs[o]
-    lo, hi = _sample_bounds(
+def sample_output_bounds(system: Type2System, params: Type2Params, o: int, z):
+    """Lower and upper degrees of output ``o``'s terms on grid ``z``, ``(G, J)``
+    each, in term order."""
+    var = system.base.outputs[o]
+    return _sample_bounds(
         var,
         params.base.outputs[var.name],
         params.footprint[var.name],
         system.blur,
         z,
-    )  # (G, J) each, term order
+    )
+
+
+def _output_bounds(system, params, lower, upper, o, z, sampled=None):
+    """Lower and upper aggregated sets of output ``o`` on grid ``z``, ``(B, G)``
+    (``sampled``: ``sample_output_bounds``, or ``None`` to sample them here)."""
+    base = system.base
+    plan = firing.items(base, o)
+    if not plan:
+        empty = jnp.zeros((lower.shape[0], z.shape[0]), z.dtype)
+        return empty, empty
+    if sampled is None:
+        sampled = sample_output_bounds(system, params, o, z)
+    lo, hi = sampled
     pick = np.array([k for k, _ in plan])
     return (
         aggregate_sets(base, _item_activations(base, lower, o), lo.T[pick]),

@@ -3,24 +3,61 @@ outputs, and the paper's controller as an interval type-2 system."""
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import jax
 import jax.numpy as jnp
 
 from .. import defuzzify as dz
+from .. import firing
 from ..inference import _check_input, _chunked
-from .firing import _firing_rows, _grid, _output_bounds
+from .firing import _firing_rows, _grid, _output_bounds, sample_output_bounds
 from .reduction import _switch_points, _weights
 from .system import Type2OutputSets, Type2Params, Type2System, TypeReduced
 
 
-def _rows(system: Type2System, params: Type2Params, x):
-    """Type-reduced intervals of rows ``x`` ``(B, n_inputs)``: four ``(B, n_out)``."""
+class Type2Prepared(NamedTuple):
+    """Type-2 parameters with their output sets sampled (``fuzzyjax.prepare``).
+
+    Attributes:
+        params: the system's ``Type2Params``.
+        bounds: per output, the lower and upper degrees of its terms on its grid,
+            ``(G, n_terms)`` each, in term order (``None`` for an output that no
+            rule concludes).
+    """
+
+    params: Type2Params
+    bounds: tuple
+
+
+def prepare_type2(system: Type2System, params: Type2Params, dtype=None):
+    """``params`` with every output's lower and upper terms sampled on its grid
+    (``dtype``: the inputs', default the parameters')."""
+    system.check_params(params)
+    if dtype is None:
+        dtype = jnp.result_type(*jax.tree.leaves(params.base.outputs), float)
+    base = system.base
+    return Type2Prepared(
+        params,
+        tuple(
+            sample_output_bounds(system, params, o, _grid(base, o, dtype))
+            if firing.items(base, o)
+            else None
+            for o in range(len(base.outputs))
+        ),
+    )
+
+
+def _rows(system: Type2System, params: Type2Params, x, bounds=None):
+    """Type-reduced intervals of rows ``x`` ``(B, n_inputs)``: four ``(B, n_out)``
+    (``bounds``: ``Type2Prepared.bounds``, the output sets already sampled)."""
     base = system.base
     lower, upper = _firing_rows(system, params, x)
     zs, los, his = [], [], []
     for o in range(len(base.outputs)):
         zs.append(_grid(base, o, x.dtype))
-        lo, hi = _output_bounds(system, params, lower, upper, o, zs[-1])
+        sampled = None if bounds is None else bounds[o]
+        lo, hi = _output_bounds(system, params, lower, upper, o, zs[-1], sampled)
         los.append(lo)
         his.append(hi)
     # One loop for every output and both ends.
@@ -41,14 +78,20 @@ def _rows(system: Type2System, params: Type2Params, x):
     return jnp.stack(left, -1), jnp.stack(right, -1), it_left, it_right
 
 
-def _prepare(system: Type2System, params: Type2Params, x):
+def _prepare(system: Type2System, params, x):
+    """``(x, rows, params, bounds)``: the bounds of a ``Type2Prepared`` sampled in
+    the inputs' dtype, else ``None``."""
     if not isinstance(system, Type2System):
         raise ValueError(
             f"system must be a fuzzyjax Type2System, got {type(system).__name__}"
         )
-    system.check_params(params)
     x = _check_input(system.base, x)
-    return x, x.reshape(-1, x.shape[-1])
+    bounds = None
+    if isinstance(params, Type2Prepared):
+        same = all(pair is None or pair[0].dtype == x.dtype for pair in params.bounds)
+        params, bounds = params.params, params.bounds if same else None
+    system.check_params(params)
+    return x, x.reshape(-1, x.shape[-1]), params, bounds
 
 
 @jax.jit
@@ -63,8 +106,8 @@ def type_reduce(system: Type2System, params: Type2Params, x) -> TypeReduced:
     Returns:
         ``TypeReduced``, fields of shape ``(..., n_outputs)``.
     """
-    x, rows = _prepare(system, params, x)
-    out = _chunked(lambda r: jnp.stack(_rows(system, params, r), axis=-1), rows)
+    x, rows, params, bounds = _prepare(system, params, x)
+    out = _chunked(lambda r: jnp.stack(_rows(system, params, r, bounds), -1), rows)
     shape = (*x.shape[:-1], len(system.base.outputs))
     return TypeReduced(
         *(out[..., k].reshape(shape) for k in range(2)),
@@ -98,7 +141,7 @@ def firing_intervals(system: Type2System, params: Type2Params, x):
     Returns:
         ``(lower, upper)``, each of shape ``(..., n_rules)``.
     """
-    x, rows = _prepare(system, params, x)
+    x, rows, params, _ = _prepare(system, params, x)
     lower, upper = _firing_rows(system, params, rows)
     shape = (*x.shape[:-1], system.base.n_rules)
     return lower.reshape(shape), upper.reshape(shape)
@@ -111,7 +154,7 @@ def output_sets_type2(system: Type2System, params: Type2Params, x):
     Returns:
         ``Type2OutputSets``.
     """
-    x, rows = _prepare(system, params, x)
+    x, rows, params, _ = _prepare(system, params, x)
     base = system.base
     lower, upper = _firing_rows(system, params, rows)
     grids, los, his = [], [], []
