@@ -15,7 +15,9 @@ rollouts): a persistent compilation cache in a temporary directory of the run,
 shared by the pytest-xdist workers, lets a later module load them instead of
 compiling them again. It starts empty on every run (so a run never depends on an
 earlier one) and is removed at the end; ``JAX_COMPILATION_CACHE_DIR`` set in the
-environment is used as it is instead.
+environment is used as it is instead. The commands the tests run (``python -m
+tuning`` and the others keep a cache of their own, ``tuning.compile_cache``) use the
+run's directory too (``FUZZYJAX_CACHE``), never the user's.
 """
 
 import gc
@@ -86,6 +88,7 @@ def pytest_configure(config):
         directory = tempfile.mkdtemp(prefix="fuzzyjax-jax-cache-")
         config.fuzzyjax_jax_cache = directory
     if directory:
+        os.environ["FUZZYJAX_CACHE"] = directory  # the commands the tests start
         jax.config.update("jax_compilation_cache_dir", directory)
         jax.config.update(
             "jax_persistent_cache_min_compile_time_secs", CACHE_MIN_COMPILE_SECONDS

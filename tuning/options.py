@@ -177,7 +177,13 @@ def guarded(prog: str, run: Callable[[], int], refused=()) -> int:
         run: the command; returns its exit status.
         refused: further exception types that mean bad input (a corrupt
             checkpoint, a file the loader refuses).
+
+    The run keeps its compiled programs for the next one
+    (``tuning.compile_cache``).
     """
+    from .compile_cache import enable
+
+    enable()
     try:
         return run()
     except SystemExit as e:  # argparse: --help (0), or its one-line error (2)
