@@ -336,6 +336,11 @@ def _fuzz(seed: int, dtype, data):
 
     rows = np.stack([np.asarray(fj.evaluate(system, params, r)) for r in x])
     _close(system, rows, y, "loop")
+    # parameters prepared for many evaluations (a closed loop's): the same numbers
+    np.testing.assert_array_equal(
+        fj.evaluate(system, fj.prepare(system, params, dtype), x),
+        fj.evaluate(system, params, x),
+    )
     with jax.disable_jit():
         eager = np.asarray(fj.evaluate(system, params, x[:3]))
     _close(system, eager, y[:3], "no jit")
