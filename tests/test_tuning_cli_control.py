@@ -206,3 +206,24 @@ def test_command_line_fuzzer(tmp_path, capsys):
         err = capsys.readouterr().err
         assert status in (0, 2), (argv, err)
         assert "Traceback" not in err
+
+
+@pytest.mark.parametrize("seeds", [0, 3])
+def test_loop_population_cost_is_each_members_cost(seeds):
+    """The population innermost (the keys outside it) gives each member's cost, as
+    ``SpaceCost.batch`` asks for it with the space's decoder."""
+    from tuning import search_space
+    from tuning.space_cost import SpaceCost
+
+    plant = dyn.plants.make("tank", ["duration=3"])
+    system, params = fj.io.load_fis(ROOT / "examples" / "tank.fis")
+    cost = loop_cost(plant, system, noise_seeds=seeds, seed=2)
+    space = search_space(system, params)
+    rng = np.random.default_rng(0)
+    population = space.lower + (space.upper - space.lower) * rng.uniform(
+        size=(5, space.num_dims)
+    ).astype(np.float32)
+    batch = SpaceCost(space, cost).batch(population)
+    each = [float(cost(space.decode(m))) for m in population]
+    np.testing.assert_allclose(np.asarray(batch), each, rtol=1e-5)
+    assert len(set(np.round(each, 7))) == len(each)  # the members differ

@@ -59,24 +59,36 @@ class LoopCost:
             key=key,
         )
 
+    def _one(self, params, key):
+        noise = None if key is None else self.noise
+        return dyn.closed_loop_cost(
+            self.plant,
+            self.controller,
+            self.controller_params(params),
+            noise=noise,
+            key=key,
+            truncate=self.truncate,
+        )
+
     def __call__(self, params):
-        p = self.controller_params(params)
         if self.keys is None:
-            return dyn.closed_loop_cost(
-                self.plant, self.controller, p, truncate=self.truncate
-            )
+            return self._one(params, None)
+        return jnp.mean(jax.vmap(lambda k: self._one(params, k))(self.keys))
 
-        def one(key):
-            return dyn.closed_loop_cost(
-                self.plant,
-                self.controller,
-                p,
-                noise=self.noise,
-                key=key,
-                truncate=self.truncate,
-            )
+    def population_cost(self, population, decode=None):
+        """The cost of ``decode(member)`` for each member, ``(n,)`` (``SpaceCost.batch``
+        calls it with its space's decoder). The population is the innermost batch
+        of the loops, the noise keys outside it: XLA vectorises the minor axis."""
 
-        return jnp.mean(jax.vmap(one)(self.keys))
+        def members(key):  # (n,)
+            def cost(member):
+                return self._one(member if decode is None else decode(member), key)
+
+            return jax.vmap(cost)(population)
+
+        if self.keys is None:
+            return members(None)
+        return jnp.mean(jax.vmap(members)(self.keys), axis=0)
 
     def with_system(self, system: fj.FuzzySystem) -> LoopCost:
         """The same loop with another system of the same variables (the GA's)."""
