@@ -81,10 +81,12 @@ def prepare(system: FuzzySystem, params: Params, dtype=None) -> Prepared:
     )
 
 
-def split(params, dtype):
-    """``(params, degrees)``: the degrees of a ``Prepared`` sampled in ``dtype``, else
+def split(params, dtype, kind=Prepared):
+    """``(params, sampled)``: the sets of a ``kind`` (``Prepared``, or
+    ``fuzzyjax.type2.Type2Prepared``) where they were sampled in ``dtype``, else
     ``None``."""
-    if not isinstance(params, Prepared):
+    if not isinstance(params, kind):
         return params, None
-    same = all(d is None or d.dtype == dtype for d in params.degrees)
-    return params.params, params.degrees if same else None
+    base, sampled = params
+    same = all(leaf.dtype == dtype for leaf in jax.tree.leaves(sampled))
+    return base, sampled if same else None

@@ -48,27 +48,19 @@ class LoopCost:
     def controller_params(self, params):
         return self.base._replace(fuzzy=params)
 
+    def _loop(self, fn, params, key, **options):
+        """``fn`` (``dynamics.closed_loop`` or ``closed_loop_cost``) with ``params``,
+        and this cost's noise where ``key`` is given."""
+        noise = None if key is None else self.noise
+        p = self.controller_params(params)
+        return fn(self.plant, self.controller, p, noise=noise, key=key, **options)
+
     def run(self, params, key=None):
         """The closed loop's traces (``dynamics.Run``) with ``params``."""
-        noise = None if key is None else self.noise
-        return dyn.closed_loop(
-            self.plant,
-            self.controller,
-            self.controller_params(params),
-            noise=noise,
-            key=key,
-        )
+        return self._loop(dyn.closed_loop, params, key)
 
     def _one(self, params, key):
-        noise = None if key is None else self.noise
-        return dyn.closed_loop_cost(
-            self.plant,
-            self.controller,
-            self.controller_params(params),
-            noise=noise,
-            key=key,
-            truncate=self.truncate,
-        )
+        return self._loop(dyn.closed_loop_cost, params, key, truncate=self.truncate)
 
     def __call__(self, params):
         if self.keys is None:

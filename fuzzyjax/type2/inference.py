@@ -9,7 +9,7 @@ import jax
 import jax.numpy as jnp
 
 from .. import defuzzify as dz
-from .. import firing
+from .. import firing, prepared
 from ..inference import _check_input, _chunked
 from .firing import _firing_rows, _grid, _output_bounds, sample_output_bounds
 from .reduction import _switch_points, _weights
@@ -86,10 +86,7 @@ def _prepare(system: Type2System, params, x):
             f"system must be a fuzzyjax Type2System, got {type(system).__name__}"
         )
     x = _check_input(system.base, x)
-    bounds = None
-    if isinstance(params, Type2Prepared):
-        same = all(pair is None or pair[0].dtype == x.dtype for pair in params.bounds)
-        params, bounds = params.params, params.bounds if same else None
+    params, bounds = prepared.split(params, x.dtype, Type2Prepared)
     system.check_params(params)
     return x, x.reshape(-1, x.shape[-1]), params, bounds
 
