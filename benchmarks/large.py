@@ -31,7 +31,7 @@ import numpy as np
 from timing import best_of
 
 import fuzzyjax as fj
-from fuzzyjax import aggregation, firing, gathered, log_firing
+from fuzzyjax import aggregation, firing, gathered, log_firing, tabulated
 
 N_INPUTS = 20
 CASES = {
@@ -114,7 +114,9 @@ def formulation(system) -> str:
         fire = "unrolled firing"
     if system.kind == "sugeno":
         return f"{fire}, weighted average"
-    if firing.preaggregates(system):
+    if tabulated.applies(system, 0):
+        agg = "tabulated set sums per degree column"
+    elif firing.preaggregates(system):
         agg = "pre-aggregated per consequent set"
     elif aggregation.covers(system):
         agg = "binned activations per consequent set"

@@ -197,14 +197,12 @@ def reduce_sorted(system: FuzzySystem, plan: Sorted, o: int, values):
     return _reduce(system, values, segment, sorted_=o == 0)[: plan.sizes[o]]
 
 
-def in_row_blocks(system: FuzzySystem, arrays: tuple, x, block):
-    """Per output, its items' ``(B, n_items)`` from ``block``, run on blocks of
-    ``ROWS`` rows of each of ``arrays`` (the side-by-side degrees, or values computed
-    from them outside the loop, each ``(B, N)``) transposed to ``(N, ROWS)``, so that
-    a clause's gather takes whole rows and the connectives run along the batch.
-    ``block`` returns a tuple with the ``(n_items, ROWS)`` of each output that has
-    items."""
-    B = x.shape[0]
+def row_blocks(arrays: tuple, block):
+    """``block`` run on blocks of ``ROWS`` rows of each of ``arrays`` (each
+    ``(B, N_i)``) transposed to ``(N_i, ROWS)``, so that a gather of a column takes
+    whole rows and the arithmetic runs along the batch. ``block`` returns a tuple of
+    ``(n_j, ROWS)`` arrays; the result is the tuple of their ``(B, n_j)``."""
+    B = arrays[0].shape[0]
     rows = max(1, min(ROWS, B))  # (no rows: no blocks)
     n_blocks = -(-B // rows)
 
@@ -212,11 +210,18 @@ def in_row_blocks(system: FuzzySystem, arrays: tuple, x, block):
         flat = jnp.pad(flat, ((0, n_blocks * rows - B), (0, 0)))
         return flat.reshape(n_blocks, rows, flat.shape[1]).transpose(0, 2, 1)
 
-    out = iter(jax.lax.map(block, tuple(blocked(a) for a in arrays)))
+    out = jax.lax.map(block, tuple(blocked(a) for a in arrays))
     return tuple(
-        next(out).transpose(0, 2, 1).reshape(n_blocks * rows, n)[:B] if n else x[:, :0]
-        for n in sorted_plan(system).sizes
+        v.transpose(0, 2, 1).reshape(n_blocks * rows, v.shape[1])[:B] for v in out
     )
+
+
+def in_row_blocks(system: FuzzySystem, arrays: tuple, x, block):
+    """Per output, its items' ``(B, n_items)`` from ``block`` (``row_blocks``: the
+    side-by-side degrees, or values computed from them outside the loop). ``block``
+    returns a tuple with the ``(n_items, ROWS)`` of each output that has items."""
+    out = iter(row_blocks(arrays, block))
+    return tuple(next(out) if n else x[:, :0] for n in sorted_plan(system).sizes)
 
 
 def _activations_by_rows(system: FuzzySystem, inputs: dict, weights, x):

@@ -22,8 +22,9 @@ with ``product`` implication, the firing strengths are first aggregated per cons
 set, which is exact and replaces the rules by the (usually far fewer) output terms
 before anything touches the output grid; with ``min`` implication and another
 aggregation, large rule bases aggregate from binned activations
-(``fuzzyjax.aggregation``). Large batches run in chunks that stay in
-cache.
+(``fuzzyjax.aggregation``), and with ``sum`` aggregation and the centroid take the
+centroid's sums from tables of the sets' sums per degree (``fuzzyjax.tabulated``).
+Large batches run in chunks that stay in cache.
 
 NaN inputs: a NaN input matches no term, not even a negated one, so rules that test it
 do not fire (with ``or``, its other clauses still can); where no rule fires the output
@@ -39,12 +40,10 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from . import aggregation, firing, gathered, log_firing, prepared
+from . import aggregation, firing, gathered, log_firing, prepared, sugeno, tabulated
 from . import closed_form as cf
 from . import defuzzify as dz
 from . import operators as op
-from .expression_ops import evaluate as evaluate_expression
-from .membership import FUNCTION
 from .norms import SNORMS, TNORMS
 from .saturate import saturated
 from .system import FuzzySystem, Params
@@ -166,53 +165,6 @@ def aggregate_sets(system: FuzzySystem, activation, sets):
     return agg
 
 
-def linear_input_bound(dtype) -> np.floating:
-    """The magnitude at which a linear consequent reads its inputs saturated:
-    ``sqrt`` of the dtype's largest finite value (1.8e19 in float32, 1.3e154 in
-    float64). A consequent's gradient with respect to its coefficients is the input
-    itself, summed over a batch and multiplied by the cotangent; an input at the
-    dtype's largest value would overflow that product, one at this bound cannot. NaN
-    inputs read as 0 (the NaN row's rules do not fire anyway)."""
-    return np.sqrt(np.finfo(dtype).max)
-
-
-def _sugeno_output(
-    system: FuzzySystem, params: Params, x, activation, o: int, earlier=()
-):
-    """Output ``o`` of a Sugeno system; ``earlier``: the outputs before it, which
-    its function terms may read."""
-    var = system.outputs[o]
-    plan = gathered.items_of(system, o)  # (large: per term)
-    big = jnp.finfo(x.dtype).max
-    bound = linear_input_bound(x.dtype)
-    x_safe = jnp.where(jnp.isnan(x), 0.0, jnp.clip(x, -bound, bound))
-    values = []
-    for t in var.terms:
-        p = params.outputs[var.name][t.name]
-        if t.shape == FUNCTION:
-            names = dict(zip(system.input_names, x_safe.T, strict=True))
-            names.update(zip(system.output_names, earlier, strict=False))
-            e = t.expression
-            used = {n: names[n] for n in e.names}
-            values.append(evaluate_expression(e.tree, p, used, x_safe[:, 0]))
-            continue
-        values.append(
-            jnp.broadcast_to(p[0], x.shape[:1])
-            if t.shape == "constant"
-            else x_safe @ p[:-1] + p[-1]
-        )
-    values = jnp.stack(values, axis=-1)  # (B, J)
-    # A consequent that overflows takes the largest finite value of its sign; one
-    # that is undefined (inf - inf) counts as 0. The weighted average stays finite.
-    values = jnp.where(jnp.isnan(values), 0.0, jnp.clip(values, -big, big))
-    pick = np.zeros((len(var.terms), len(plan)))  # exact one-hot: term -> rule
-    for p, (k, _) in enumerate(plan):
-        pick[k, p] = 1.0
-    values = values @ jnp.asarray(pick, values.dtype)  # (B, R_o)
-    default = system.default_values()[o]
-    return dz.SUGENO[system.defuzzifier_of(o)](activation, values, default)
-
-
 def _grid_output(system, params: Params, activation, degrees=None, *, o: int, dtype):
     """Output ``o`` defuzzified from its aggregated set sampled on the grid."""
     z = _output_grid(system, o, dtype)
@@ -249,12 +201,31 @@ def _evaluate_rows(system, params, x, closed=True, previous=None, degrees=None):
         if log_firing.applies(system)
         else linear_activations(system)
     )
-    acts = fire(system, params.inputs, params.rule_weights, x)
-    sets = degrees or (None,) * len(system.outputs)
+
+    def activations(params, x):
+        return fire(system, params.inputs, params.rule_weights, x)
+
+    n_outputs = len(system.outputs)
+    tabulated_ = [tabulated.applies(system, o) for o in range(n_outputs)]
+    needed = previous is not None or not all(tabulated_)
+    acts = activations(params, x) if needed else None
+    sets = degrees or (None,) * n_outputs
     outputs, fired = [], []
-    for o in range(len(system.outputs)):
-        if system.kind == "sugeno":
-            value = _sugeno_output(system, params, x, acts[o], o, outputs)
+    for o in range(n_outputs):
+        if tabulated_[o]:  # (the grid where a rule weight is neither 0 nor 1)
+            value = tabulated.centroid(
+                system,
+                params,
+                x,
+                o,
+                system.default_values()[o],
+                lambda p, x, o=o: _grid_output(
+                    system, p, activations(p, x)[o], sets[o], o=o, dtype=x.dtype
+                ),
+                sets[o],
+            )
+        elif system.kind == "sugeno":
+            value = sugeno.output(system, params, x, acts[o], o, outputs)
         elif closed and cf.reach(system, o):  # the grid's, fewer flops
             default = system.default_values()[o]
             grid_path = partial(_grid_output, system, o=o, dtype=x.dtype)

@@ -43,7 +43,7 @@ def _flank_knots(shape: str, p):
     return p[0], p[0], p[1], p[1]  # rectangle: vertical edges, both closed
 
 
-def _flanks(grid: series.Grid, shape: str, p):
+def flanks(grid: series.Grid, shape: str, p):
     """Rise ``(foot, inner knot)`` and fall ``(foot, inner knot)`` as the grid's
     membership functions evaluate them: a flank that is not a finite slope is a
     vertical edge at its inner knot (an open shoulder one outside the grid)."""
@@ -110,11 +110,11 @@ def reach(system: FuzzySystem, o: int) -> bool:
         system.outputs[o].universe, system.resolution_of(o), system.grid, float
     )
     with jax.ensure_compile_time_eval():  # numbers, also when called while tracing
-        flanks = [_flanks(grid, t.shape, jnp.asarray(t.parameters)) for _, t in plan]
-        return bool(_neighbour_only([r for r, _ in flanks], [f for _, f in flanks]))
+        edges = [flanks(grid, t.shape, jnp.asarray(t.parameters)) for _, t in plan]
+        return bool(_neighbour_only([r for r, _ in edges], [f for _, f in edges]))
 
 
-def _tent(system: FuzzySystem, rise, fall, h):
+def tent(system: FuzzySystem, rise, fall, h):
     """The tent of one set clipped or scaled by ``h`` (shape ``(B,)``)."""
     (foot_r, top_r), (foot_f, top_f) = rise, fall
     if system.implication == "min":
@@ -161,19 +161,19 @@ def moments(system: FuzzySystem, params: Params, activation, o: int, sums):
         s0, s1 = zeros, zeros
         for k, positions in by_term.items():
             t = var.terms[k]
-            rise, fall = _flanks(grid, t.shape, block[t.name])
-            t0, t1 = sums(grid, _tent(system, rise, fall, activation[:, positions]))
+            rise, fall = flanks(grid, t.shape, block[t.name])
+            t0, t1 = sums(grid, tent(system, rise, fall, activation[:, positions]))
             s0, s1 = s0 + jnp.sum(t0, axis=-1), s1 + jnp.sum(t1, axis=-1)
         return s0, s1, grid.ref
     plan = _plan(system, o)
-    flanks = [_flanks(grid, t.shape, block[t.name]) for _, t in plan]
+    edges = [flanks(grid, t.shape, block[t.name]) for _, t in plan]
     tents = [
-        _tent(system, rise, fall, activation[:, p])
-        for (p, _), (rise, fall) in zip(plan, flanks, strict=True)
+        tent(system, rise, fall, activation[:, p])
+        for (p, _), (rise, fall) in zip(plan, edges, strict=True)
     ]
     s0, s1 = 0.0, 0.0
-    for tent in tents:
-        t0, t1 = sums(grid, tent)
+    for one in tents:
+        t0, t1 = sums(grid, one)
         s0, s1 = s0 + t0, s1 + t1
     for left, right in zip(tents, tents[1:], strict=False):  # (max aggregation)
         t0, t1 = sums(grid, _overlap(left, right))
@@ -187,21 +187,21 @@ def in_order(system: FuzzySystem, params: Params, o: int):
     dtype = jnp.result_type(*jax.tree_util.tree_leaves(params.outputs[var.name]))
     grid = series.Grid(var.universe, system.resolution_of(o), system.grid, dtype)
     block = params.outputs[var.name]
-    flanks = [_flanks(grid, t.shape, block[t.name]) for _, t in _plan(system, o)]
-    return jnp.asarray(_neighbour_only([r for r, _ in flanks], [f for _, f in flanks]))
+    edges = [flanks(grid, t.shape, block[t.name]) for _, t in _plan(system, o)]
+    return jnp.asarray(_neighbour_only([r for r, _ in edges], [f for _, f in edges]))
 
 
 @jax.custom_batching.custom_vmap
-def _everywhere(ok):
+def everywhere(ok):
     """``ok``, and under ``jax.vmap`` whether it holds for every member of the batch:
     one unbatched predicate, so that a ``jax.lax.cond`` on it stays a branch (a
     batched predicate would compute both branches)."""
     return ok
 
 
-@_everywhere.def_vmap
+@everywhere.def_vmap
 def _everywhere_vmap(axis_size, in_batched, ok):
-    return _everywhere(jnp.all(ok, axis=0) if in_batched[0] else ok), False
+    return everywhere(jnp.all(ok, axis=0) if in_batched[0] else ok), False
 
 
 def guard(system: FuzzySystem, params: Params, outputs=None):
@@ -224,10 +224,10 @@ def guard(system: FuzzySystem, params: Params, outputs=None):
     ok = in_order(system, params, guarded[0])
     for o in guarded[1:]:
         ok = ok & in_order(system, params, o)
-    return _everywhere(jax.lax.stop_gradient(ok))
+    return everywhere(jax.lax.stop_gradient(ok))
 
 
-def _ratio(s0, s1, ref, default, bounds):
+def ratio(s0, s1, ref, default, bounds):
     """The grid's centroid from its sums: the default where the total is below the
     smallest normal number (``defuzzify.is_empty``), else clamped to ``bounds``."""
     empty = dz.is_empty(s0)
@@ -266,7 +266,7 @@ def centroid(
         bounds = var.universe
 
     def closed(params, activation):
-        return _ratio(*moments(system, params, activation, o, sums), default, bounds)
+        return ratio(*moments(system, params, activation, o, sums), default, bounds)
 
     if grid_path is None:
         return closed(params, activation)

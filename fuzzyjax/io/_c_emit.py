@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import firing, log_firing
-from ..inference import linear_input_bound
+from ..sugeno import linear_input_bound
 from . import _c_names as names
 from ._c_log_firing import LogFiringWriter
 from ._c_norms import activation_lines
