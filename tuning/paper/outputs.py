@@ -9,6 +9,7 @@ reference decisions beside the tuned one, with and without noise, and write
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 import jax.numpy as jnp
@@ -129,6 +130,23 @@ def _write_summary(
     (run.out / "summary.md").write_text("\n".join(lines), encoding="utf-8")
 
 
+def plain_and_noisy(make, vectors, noise_seeds: int, seed: int):
+    """Per-path costs of ``vectors`` without noise and, with ``noise_seeds``, with
+    it: ``(plain objective, plain costs, noisy costs or None)``. ``make(noise_seeds,
+    seed)`` builds an objective. With noise both come from one compiled program:
+    the plain costs are the noisy objective's with the noise scaled to 0 (each
+    measurement plus an exact zero: the plain numbers, averaged over equal seeds)."""
+    plain_obj = make(0, seed)
+    if not noise_seeds:
+        plain = objectives.batch_path_costs(plain_obj, vectors)
+        return plain_obj, np.asarray(plain), None
+    noisy_obj = make(noise_seeds, seed + EVAL_SEED_OFFSET)
+    silent = dataclasses.replace(noisy_obj.noise, scale=0.0 * noisy_obj.noise.scale)
+    zero = dataclasses.replace(noisy_obj, noise=silent, _jitted={})
+    plain = np.asarray(objectives.batch_path_costs(zero, vectors))
+    return plain_obj, plain, np.asarray(objectives.batch_path_costs(noisy_obj, vectors))
+
+
 def write_outputs(run, space, x_tuned, tuned_cost, pso_cost, rows, ga_res):
     """Evaluate the default, published and tuned controllers; write every output."""
     a = run.args
@@ -140,22 +158,21 @@ def write_outputs(run, space, x_tuned, tuned_cost, pso_cost, rows, ga_res):
             x_tuned,
         ]
     )
-    plain_obj = objectives.paper_objective(
-        run.paths, duration=a.duration, dtype=a.dtype
-    )
-    plain = np.asarray(objectives.batch_path_costs(plain_obj, vectors))
-    columns_plain = dict(zip(("default", "published", "tuned"), plain, strict=True))
-    columns_noisy = {}
-    if a.eval_noise_seeds:
-        noisy_obj = objectives.paper_objective(
+    plain_obj, plain, noisy = plain_and_noisy(
+        lambda noise_seeds, seed: objectives.paper_objective(
             run.paths,
             duration=a.duration,
-            noise_seeds=a.eval_noise_seeds,
-            seed=a.seed + EVAL_SEED_OFFSET,
+            noise_seeds=noise_seeds,
+            seed=seed,
             dtype=a.dtype,
-        )
-        noisy = np.asarray(objectives.batch_path_costs(noisy_obj, vectors))
-        columns_noisy = dict(zip(("default", "published", "tuned"), noisy, strict=True))
+        ),
+        vectors,
+        a.eval_noise_seeds,
+        a.seed,
+    )
+    names = ("default", "published", "tuned")
+    columns_plain = dict(zip(names, plain, strict=True))
+    columns_noisy = {} if noisy is None else dict(zip(names, noisy, strict=True))
     tuned_params = space.decode(x_tuned)
     _, published_ctl = ctl.paper_fuzzy(dtype=a.dtype)
     record = {
@@ -290,21 +307,20 @@ def write_controller_outputs(run, space, x_tuned, tuned_cost, pso_cost, rows, ga
         [jnp.asarray(v, x_tuned.dtype) for v in space.points.values()] + [x_tuned]
     )
 
-    def columns(noise_seeds, seed):
-        obj = s.objective(
+    plain_obj, plain, noisy = plain_and_noisy(
+        lambda noise_seeds, seed: s.objective(
             run.paths,
             duration=a.duration,
             noise_seeds=noise_seeds,
             seed=seed,
             dtype=a.dtype,
-        )
-        costs = np.asarray(objectives.batch_path_costs(obj, vectors))
-        return obj, dict(zip(labels, costs, strict=True))
-
-    plain_obj, columns_plain = columns(0, a.seed)
-    columns_noisy = {}
-    if a.eval_noise_seeds:
-        _, columns_noisy = columns(a.eval_noise_seeds, a.seed + EVAL_SEED_OFFSET)
+        ),
+        vectors,
+        a.eval_noise_seeds,
+        a.seed,
+    )
+    columns_plain = dict(zip(labels, plain, strict=True))
+    columns_noisy = {} if noisy is None else dict(zip(labels, noisy, strict=True))
     tuned_params = space.decode(x_tuned)
     vector = [float(v) for v in np.asarray(x_tuned, dtype=np.float64)]
     record = {
