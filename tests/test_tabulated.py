@@ -5,6 +5,9 @@ tables) and others (the grid), under jax.vmap over the parameters, with gradient
 
 from __future__ import annotations
 
+import dataclasses
+import os
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -194,3 +197,81 @@ def test_gradients_match_finite_differences():
 def test_static_choice(options):
     assert not tabulated.applies(random_system(**options), 0)
     assert not tabulated.applies(random_system(n_rules=63), 0)
+
+
+def _random_output_term(rng, k):
+    """A random output set on [0, 1]: any shape with a closed form or none, knots
+    possibly on grid points, outside the universe, or degenerate."""
+    c = float(rng.choice([rng.uniform(-0.2, 1.2), round(rng.uniform(0, 1), 1)]))
+    w = float(rng.choice([rng.uniform(0.01, 0.6), 0.0, 0.1]))
+    shape = str(
+        rng.choice(
+            [
+                "triangle",
+                "trapezoid",
+                "rectangle",
+                "gaussian",
+                "bell",
+                "sigmoid",
+                "gaussian2",
+                "pishape",
+                "sshape",
+                "zshape",
+                "cosine",
+                "ramp",
+            ]
+        )
+    )
+    p = {
+        "triangle": (c - w, c, c + 2 * w),
+        "trapezoid": (c - w, c, c + w / 2, c + w),
+        "rectangle": (c - w, c + w),
+        "gaussian": (c, w),
+        "bell": (w + 0.01, float(rng.uniform(0.5, 4)), c),
+        "sigmoid": (float(rng.normal(0, 30)), c),
+        "gaussian2": (c - w, w + 0.01, c + w, w / 2 + 0.01),
+        "pishape": (c - 2 * w, c - w, c + w, c + 2 * w),
+        "sshape": (c - w, c + w),
+        "zshape": (c - w, c + w),
+        "cosine": (c, 2 * w),
+        "ramp": (c - w, c + w),
+    }[shape]
+    return fj.Term(f"s{k}", shape, tuple(float(v) for v in p))
+
+
+CASES = int(os.environ.get("FUZZYJAX_TABULATED_CASES", "2"))
+
+
+@pytest.mark.parametrize("case", range(CASES))
+def test_random_systems_equal_the_rule_by_rule_loop(case):
+    """Random output sets of every shape, random 0 / 1 weights, random resolution
+    and grid rule, inputs with NaN and infinities: the tables give the loop's
+    numbers in float64."""
+    rng = np.random.default_rng(100 + case)
+    terms = tuple(_random_output_term(rng, k) for k in range(int(rng.integers(1, 9))))
+    base = random_system(
+        n_rules=int(rng.integers(64, 200)),
+        seed=case,
+        resolution=int(rng.choice([2, 5, 101, 201, 401])),
+        grid=str(rng.choice(["endpoints", "midpoints"])),
+    )
+    rules = tuple(
+        fj.Rule(
+            r.antecedent,
+            (("y", terms[int(rng.integers(len(terms)))].name),),
+            r.connective,
+            float(rng.choice([0.0, 1.0, 1.0])),
+            r.hedges,
+        )
+        for r in base.rules
+    )
+    output = fj.Variable("y", (0.0, 1.0), terms)
+    system = dataclasses.replace(base, outputs=(output,), rules=rules)
+    assert tabulated.applies(system, 0)
+    with jax.enable_x64(True):
+        params = system.init_params(jnp.float64)
+        x = np.array(inputs(48, seed=case, dtype=jnp.float64))
+        x[10, 0], x[11, 2] = np.inf, -np.inf
+        x = jnp.asarray(x)
+        y = np.asarray(fj.evaluate(system, params, x))[:, 0]
+        np.testing.assert_allclose(y, python_loop(system, params, x), atol=1e-12)
