@@ -6,8 +6,10 @@ Sampled inside the step, the consequent sets are computed again at every step, a
 reverse-mode differentiation carries their derivative back to the parameters at
 every step. ``prepare`` samples them once, before the loop (``dynamics`` does this for
 its fuzzy controllers), and ``fuzzyjax.evaluate`` takes the result in place of the
-parameters: the same outputs, bit for bit, and the same gradient, summed in another
-order.
+parameters: the same outputs and gradient, to rounding. Bit for bit where the sets
+are piecewise linear (triangles, trapezoids, ...); a set with an exponential
+(gaussian, bell, sigmoid) sampled in another compiled program may differ in its last
+bit, and the output by as much (6e-8 of the range in float32 was seen).
 """
 
 from __future__ import annotations

@@ -157,7 +157,7 @@ def sums(system: FuzzySystem, params: Params, x, o: int, degrees=None):
         out = []
         for tabulated in (F, U):
             total = 0.0
-            for (_, columns, is_or), w in zip(groups, weights, strict=True):
+            for (_, columns, is_or), weight in zip(groups, weights, strict=True):
                 s = gathered.fold(
                     system,
                     columns,
@@ -166,7 +166,7 @@ def sums(system: FuzzySystem, params: Params, x, o: int, degrees=None):
                 )
                 # (one segment: XLA sums a block's rules faster than with jnp.sum)
                 zero = np.zeros(len(columns), np.int32)
-                total = total + jax.ops.segment_sum(s * w, zero, 1, True)[0]
+                total = total + jax.ops.segment_sum(s * weight, zero, 1, True)[0]
             out.append(total)
         return (jnp.stack(out),)
 
