@@ -201,11 +201,5 @@ def centroid(system, params, x, o: int, default, fallback, degrees=None):
     def value(params, x):
         return jax.lax.cond(binary_weights(params), tabulated, fallback, params, x)
 
-    # Differentiated, the forward pass runs on the grid and keeps its residuals for
-    # the backward pass (the same numbers; the tables' own derivative compiles
-    # slowly), as ``closed_form.centroid``.
-    value = jax.custom_vjp(value)
-    value.defvjp(
-        lambda *args: jax.vjp(fallback, *args), lambda pullback, ct: pullback(ct)
-    )
-    return value(params, x)
+    # (the grid's derivative: the tables' own compiles slowly)
+    return envelope.differentiated_as(value, fallback)(params, x)

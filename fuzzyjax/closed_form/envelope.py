@@ -235,6 +235,15 @@ def ratio(s0, s1, ref, default, bounds):
     return jnp.where(empty, default, value)
 
 
+def differentiated_as(value, grid):
+    """``value``, whose derivative is taken as ``grid``'s (the same function, on the
+    grid): differentiated, the forward pass runs on the grid and keeps its residuals
+    for the backward pass, so the gradient program is no larger than the grid's."""
+    value = jax.custom_vjp(value)
+    value.defvjp(lambda *args: jax.vjp(grid, *args), lambda pullback, ct: pullback(ct))
+    return value
+
+
 def centroid(
     system, params, activation, o: int, default, sums=None, grid_path=None, sets=None
 ):
@@ -286,8 +295,4 @@ def centroid(
         )
         return jnp.where(ok, result, on_grid)
 
-    # Differentiated, the forward pass runs on the grid and keeps its residuals for
-    # the backward pass: the same numbers, and a program no larger than the grid's.
-    value = jax.custom_vjp(guarded)
-    value.defvjp(lambda *args: jax.vjp(grid, *args), lambda pullback, ct: pullback(ct))
-    return value(params, activation, sets)
+    return differentiated_as(guarded, grid)(params, activation, sets)

@@ -130,17 +130,29 @@ def _write_summary(
     (run.out / "summary.md").write_text("\n".join(lines), encoding="utf-8")
 
 
-def plain_and_noisy(make, vectors, noise_seeds: int, seed: int):
-    """Per-path costs of ``vectors`` without noise and, with ``noise_seeds``, with
-    it: ``(plain objective, plain costs, noisy costs or None)``. ``make(noise_seeds,
-    seed)`` builds an objective. With noise both come from one compiled program:
+def plain_and_noisy(run, build, vectors):
+    """Per-path costs of ``vectors`` without noise and, with the run's evaluation
+    noise seeds, with it: ``(plain objective, plain costs, noisy costs or None)``.
+    ``build(paths, **options)`` builds an objective (``paper_objective`` or a
+    ``ControllerSpec.objective``). With noise both come from one compiled program:
     the plain costs are the noisy objective's with the noise scaled to 0 (each
     measurement plus an exact zero: the plain numbers, averaged over equal seeds)."""
-    plain_obj = make(0, seed)
-    if not noise_seeds:
+    a = run.args
+
+    def make(noise_seeds, seed):
+        return build(
+            run.paths,
+            duration=a.duration,
+            noise_seeds=noise_seeds,
+            seed=seed,
+            dtype=a.dtype,
+        )
+
+    plain_obj = make(0, a.seed)
+    if not a.eval_noise_seeds:
         plain = objectives.batch_path_costs(plain_obj, vectors)
         return plain_obj, np.asarray(plain), None
-    noisy_obj = make(noise_seeds, seed + EVAL_SEED_OFFSET)
+    noisy_obj = make(a.eval_noise_seeds, a.seed + EVAL_SEED_OFFSET)
     silent = dataclasses.replace(noisy_obj.noise, scale=0.0 * noisy_obj.noise.scale)
     zero = dataclasses.replace(noisy_obj, noise=silent, _jitted={})
     plain = np.asarray(objectives.batch_path_costs(zero, vectors))
@@ -158,18 +170,7 @@ def write_outputs(run, space, x_tuned, tuned_cost, pso_cost, rows, ga_res):
             x_tuned,
         ]
     )
-    plain_obj, plain, noisy = plain_and_noisy(
-        lambda noise_seeds, seed: objectives.paper_objective(
-            run.paths,
-            duration=a.duration,
-            noise_seeds=noise_seeds,
-            seed=seed,
-            dtype=a.dtype,
-        ),
-        vectors,
-        a.eval_noise_seeds,
-        a.seed,
-    )
+    plain_obj, plain, noisy = plain_and_noisy(run, objectives.paper_objective, vectors)
     names = ("default", "published", "tuned")
     columns_plain = dict(zip(names, plain, strict=True))
     columns_noisy = {} if noisy is None else dict(zip(names, noisy, strict=True))
@@ -307,18 +308,7 @@ def write_controller_outputs(run, space, x_tuned, tuned_cost, pso_cost, rows, ga
         [jnp.asarray(v, x_tuned.dtype) for v in space.points.values()] + [x_tuned]
     )
 
-    plain_obj, plain, noisy = plain_and_noisy(
-        lambda noise_seeds, seed: s.objective(
-            run.paths,
-            duration=a.duration,
-            noise_seeds=noise_seeds,
-            seed=seed,
-            dtype=a.dtype,
-        ),
-        vectors,
-        a.eval_noise_seeds,
-        a.seed,
-    )
+    plain_obj, plain, noisy = plain_and_noisy(run, s.objective, vectors)
     columns_plain = dict(zip(labels, plain, strict=True))
     columns_noisy = {} if noisy is None else dict(zip(labels, noisy, strict=True))
     tuned_params = space.decode(x_tuned)
