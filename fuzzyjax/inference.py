@@ -50,6 +50,11 @@ from .system import FuzzySystem, Params
 
 # Rows per chunk for large batches: the (chunk, terms, grid) work stays in cache.
 CHUNK = 2048
+# Rows per chunk where every output takes the closed form: a few numbers per row and
+# no grid. XLA runs the steps of a loop on one core and splits the work of a call
+# without one across the cores, so fewer, longer chunks are faster (the grid pass
+# that the closed form falls back on runs in chunks of CHUNK inside it).
+CLOSED_CHUNK = 131072
 # Batches from this many rows take the closed-form centroid where it applies: fewer
 # flops per row, a longer compile, and on a few rows no faster than the grid pass.
 CLOSED_FORM_ROWS = 512
@@ -228,7 +233,7 @@ def _evaluate_rows(system, params, x, closed=True, previous=None, degrees=None):
             value = sugeno.output(system, params, x, acts[o], o, outputs)
         elif closed and cf.reach(system, o):  # the grid's, fewer flops
             default = system.default_values()[o]
-            grid_path = partial(_grid_output, system, o=o, dtype=x.dtype)
+            grid_path = _in_chunks(partial(_grid_output, system, o=o, dtype=x.dtype))
             value = cf.centroid(
                 system, params, acts[o], o, default, None, grid_path, sets[o]
             )
@@ -245,8 +250,10 @@ def _evaluate_rows(system, params, x, closed=True, previous=None, degrees=None):
     return jnp.stack(outputs, axis=-1)
 
 
-def _chunked(fn, x, chunk: int = CHUNK):
-    """Apply a row-wise ``fn`` to ``x`` of shape ``(B, n)`` in chunks of ``chunk``."""
+def _chunked(fn, x, chunk: int | None = None):
+    """Apply a row-wise ``fn`` to ``x`` of shape ``(B, n)`` in chunks of ``chunk``
+    rows (default ``CHUNK``)."""
+    chunk = chunk or CHUNK
     B = x.shape[0]
     if B <= chunk:
         return fn(x)
@@ -256,6 +263,26 @@ def _chunked(fn, x, chunk: int = CHUNK):
     )
     out = jax.lax.map(fn, padded.reshape(n_chunks, chunk, x.shape[1]))
     return out.reshape(n_chunks * chunk, *out.shape[2:])[:B]
+
+
+def _in_chunks(grid_output):
+    """``grid_output(params, activation, *sets)`` over the rows of ``activation`` in
+    chunks of ``CHUNK``: the grid pass's work stays in cache inside a longer chunk."""
+
+    def chunked(params, activation, *sets):
+        return _chunked(lambda a: grid_output(params, a, *sets), activation)
+
+    return chunked
+
+
+def _closed_only(system: FuzzySystem) -> bool:
+    """Whether every output of ``system`` takes the closed-form centroid."""
+    return all(
+        system.kind == "mamdani"
+        and cf.reach(system, o)
+        and not tabulated.applies(system, o)
+        for o in range(len(system.outputs))
+    )
 
 
 @partial(jax.jit, static_argnames=("closed_form",))
@@ -306,7 +333,9 @@ def evaluate(
     rows = x.reshape(-1, x.shape[-1])
     closed = rows.shape[0] >= CLOSED_FORM_ROWS if closed_form is None else closed_form
     y = _chunked(
-        partial(_evaluate_rows, system, params, closed=closed, degrees=degrees), rows
+        partial(_evaluate_rows, system, params, closed=closed, degrees=degrees),
+        rows,
+        CLOSED_CHUNK if closed and _closed_only(system) else CHUNK,
     )
     return y.reshape(*batch, len(system.outputs))
 

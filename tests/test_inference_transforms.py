@@ -5,6 +5,7 @@ universe and equal to finite differences (the paper controller)."""
 import jax
 import jax.numpy as jnp
 import numpy as np
+import pytest
 
 import fuzzyjax as fj
 from fuzzyjax import inference, presets
@@ -35,15 +36,39 @@ def test_batch_shapes_and_vmap_equal_python_loops():
         np.testing.assert_allclose(batched[k], single, rtol=1e-5, atol=1e-5)
 
 
-def test_chunked_large_batch_equals_direct_evaluation():
+def crowded(params):
+    """The paper's omega sets with ZAV overlapping beyond its neighbours: the closed
+    form's order guard fails and its grid pass runs."""
+    wide = dict(params.outputs["omega"])
+    wide["ZAV"] = jnp.array([-170.0, 0.0, 170.0], jnp.float32)
+    return params._replace(outputs={**params.outputs, "omega": wide})
+
+
+@pytest.mark.parametrize("closed_form", [True, False])
+@pytest.mark.parametrize("in_order", [True, False])
+def test_chunked_large_batch_equals_direct_evaluation(
+    monkeypatch, closed_form, in_order
+):
+    # Short chunks (and a batch shape that no other test compiles, so that they are
+    # traced here): several loop steps on each path, and where the closed form's
+    # order guard fails, its grid pass in chunks inside each chunk.
+    monkeypatch.setattr(inference, "CHUNK", 256)
+    monkeypatch.setattr(inference, "CLOSED_CHUNK", 1024)
     system, params = presets.paper_controller()
-    n = inference.CHUNK * 2 + 37
+    if not in_order:
+        params = crowded(params)
+    n = 3 * 1024 + 37
     x = jnp.asarray(
         np.random.default_rng(1).uniform([0, -180], [100, 180], (n, 2)), jnp.float32
     )
-    chunked = fj.evaluate(system, params, x)
-    direct = jax.jit(inference._evaluate_rows)(system, params, x)  # one chunk
+    chunked = fj.evaluate(system, params, x, closed_form=closed_form)
+    direct = jax.jit(inference._evaluate_rows, static_argnames="closed")(
+        system, params, x, closed=closed_form
+    )  # one chunk
     np.testing.assert_allclose(chunked, direct, rtol=1e-6, atol=1e-5)
+    if not in_order:  # omega out of order: the grid's numbers, bit for bit
+        grid = fj.evaluate(system, params, x, closed_form=False)
+        np.testing.assert_array_equal(chunked[:, 1], grid[:, 1])
 
 
 def test_second_call_with_new_values_does_not_recompile():
@@ -119,7 +144,7 @@ def test_gradients_match_finite_differences():
 
 def test_outputs_lie_in_their_universe():
     system, params = presets.paper_controller()
-    n = inference.CHUNK * 2 + 37  # the chunked test's shape: the same program
+    n = inference.CHUNK * 2 + 37
     x = jnp.asarray(np.random.default_rng(7).uniform([-50, -400], [300, 400], (n, 2)))
     y = np.asarray(fj.evaluate(system, params, x))
     assert (y[:, 0] >= 0).all() and (y[:, 0] <= 20).all()

@@ -117,9 +117,8 @@ def reach(system: FuzzySystem, o: int) -> bool:
 def tent(system: FuzzySystem, rise, fall, h):
     """The tent of one set clipped or scaled by ``h`` (shape ``(B,)``)."""
     (foot_r, top_r), (foot_f, top_f) = rise, fall
-    if system.implication == "min":
-        one = jnp.ones_like(h)
-        cap, gain = jnp.minimum(h, 1.0), one
+    if system.implication == "min":  # (a unit gain, static: no division by it)
+        cap, gain = jnp.minimum(h, 1.0), 1.0
     else:
         cap = gain = h
     return series.Tent(foot_r, top_r - foot_r, gain, foot_f, foot_f - top_f, gain, cap)

@@ -63,34 +63,22 @@ class Grid(NamedTuple):
 
 
 def _count(grid: Grid, t, strict: bool, exact: bool = True):
-    """Number of grid points ``< t`` (``strict``) or ``<= t``; ``exact`` corrects the
-    estimate by comparing the grid points on either side (needed at vertical edges,
-    where the set jumps; elsewhere a point on the knot has the same value either
-    side, and the estimate is enough)."""
-    q = jnp.clip((t - grid.z0) / grid.step, -1.0, grid.size + 1.0)
-    k = (jnp.ceil(q) if strict else jnp.floor(q) + 1.0).astype(jnp.int32)
-    k = jnp.clip(k, 0, grid.size)
+    """Number of grid points ``< t`` (``strict``) or ``<= t``, as a float of the
+    grid's dtype; ``exact`` corrects the estimate by comparing the grid points on
+    either side (needed at vertical edges, where the set jumps; elsewhere a point on
+    the knot has the same value either side, and the estimate is enough)."""
+    q = jnp.clip((t - grid.z0) * (1.0 / grid.step), -1.0, grid.size + 1.0)
+    k = jnp.clip(jnp.ceil(q) if strict else jnp.floor(q) + 1.0, 0.0, grid.size)
     if not exact:
         return k
-    below = grid.point(jnp.maximum(k - 1, 0))
-    at = grid.point(jnp.minimum(k, grid.size - 1))
+    i = k.astype(jnp.int32)
+    below = grid.point(jnp.maximum(i - 1, 0))
+    at = grid.point(jnp.minimum(i, grid.size - 1))
     if strict:
         down, up = (k > 0) & (below >= t), (k < grid.size) & (at < t)
     else:
         down, up = (k > 0) & (below > t), (k < grid.size) & (at <= t)
-    return k - down.astype(jnp.int32) + up.astype(jnp.int32)
-
-
-def _piece(grid: Grid, k0, k1, value, slope):
-    """``(sum mu, sum (z - ref) mu)`` over grid points ``k0 <= k < k1`` of a line.
-
-    ``value(z)`` is the line at a point; ``slope`` its slope.
-    """
-    n = jnp.maximum(k1 - k0, 0).astype(grid.dtype)
-    mean = grid.z0 + grid.step * (0.5 * (k0 + k1 - 1).astype(grid.dtype))
-    v = value(mean)
-    spread = grid.step**2 * (n * n - 1.0) / 12.0  # variance of the points
-    return n * v, n * ((mean - grid.ref) * v + slope * spread)
+    return k - down.astype(k.dtype) + up.astype(k.dtype)
 
 
 def _interval(grid: Grid, p, q, value, slope):
@@ -112,7 +100,9 @@ def _safe_div(num, den):
 class Tent(NamedTuple):
     """``max(0, min(cap, rise, fall))`` with ``rise(z) = gain_r (z - foot_r) / width_r``
     and ``fall(z) = gain_f (foot_f - z) / width_f``; a zero width is a vertical edge
-    (the line is at least ``cap`` from its foot on, the foot included)."""
+    (the line is at least ``cap`` from its foot on, the foot included). A gain of the
+    Python float ``1.0`` is a unit gain known statically (``min`` implication, where
+    ``cap <= 1``): the knots then need no division per row."""
 
     foot_r: object
     width_r: object
@@ -123,10 +113,26 @@ class Tent(NamedTuple):
     cap: object
 
 
+def _unit(gain) -> bool:
+    return isinstance(gain, float) and gain == 1.0
+
+
 def knots(tent: Tent):
     """``(a, b, c, d, height)``: rise on ``(a, b)``, top on ``[b, c]``, fall on
     ``(c, d)``, all ordered, and the slopes of the rise and the fall."""
     a, d = tent.foot_r, tent.foot_f
+    if _unit(tent.gain_r) and _unit(tent.gain_f):
+        # The lines cross at a height fixed by the parameters alone (the apex).
+        width = tent.width_r + tent.width_f
+        apex = jnp.where(
+            width > 0, _safe_div(d - a, width), jnp.where(d >= a, jnp.inf, 0.0)
+        )
+        height = jnp.maximum(jnp.minimum(tent.cap, apex), 0.0)
+        b = a + tent.width_r * jnp.minimum(height, 1.0)
+        c = jnp.maximum(d - tent.width_f * jnp.minimum(height, 1.0), b)
+        slope_r = _safe_div(1.0, tent.width_r)
+        slope_f = _safe_div(1.0, tent.width_f)
+        return a, b, c, d, height, slope_r, slope_f
     den = tent.gain_f * tent.width_r + tent.gain_r * tent.width_f
     num = (d - a) * tent.gain_r * tent.gain_f
     crossing = jnp.where(
@@ -160,10 +166,9 @@ def _lines(a, b, c, d, height, slope_r, slope_f):
 def grid_sums(grid: Grid, tent: Tent):
     """``(sum mu(z_k), sum (z_k - ref) mu(z_k))`` of the tent over the grid."""
     a, b, c, d, height, slope_r, slope_f = knots(tent)
-    rise, top, fall = _lines(a, b, c, d, height, slope_r, slope_f)
     # The feet are parameters (exact counts, computed once per batch); the top's
     # ends move with the activations and are estimated, except at a vertical edge,
-    # where they are the feet.
+    # where they are the feet. Counts are floats (exact below 2^24 points).
     ka, kd = _count(grid, a, False), _count(grid, d, True)
     kb = jnp.where(
         tent.width_r > 0, _count(grid, b, True, False), _count(grid, a, True)
@@ -171,15 +176,30 @@ def grid_sums(grid: Grid, tent: Tent):
     kc = jnp.where(
         tent.width_f > 0, _count(grid, c, False, False), _count(grid, d, False)
     )
-    s0, s1 = 0.0, 0.0
-    for k0, k1, line, slope in (
-        (ka, kb, rise, slope_r),
-        (kb, kc, top, 0.0),
-        (kc, kd, fall, -slope_f),
-    ):
-        p0, p1 = _piece(grid, k0, k1, line, slope)
-        s0, s1 = s0 + p0, s1 + p1
+    step, ref = grid.step, grid.ref
+    n_r, n_t, n_f = (
+        jnp.maximum(k1 - k0, 0.0) for k0, k1 in ((ka, kb), (kb, kc), (kc, kd))
+    )
+    m_r, m_t, m_f = (
+        grid.z0 + step * (0.5 * (k0 + k1 - 1.0))
+        for k0, k1 in ((ka, kb), (kb, kc), (kc, kd))
+    )
+    # Each piece's points have the mean m and the variance spread(n): the sum of a
+    # line over them is n line(m), its first moment n ((m - ref) line(m) + slope
+    # spread(n)). A piece's mean lies between its ends (no clipping needed).
+    v_r, v_f = slope_r * (m_r - a), slope_f * (d - m_f)
+    s0 = n_r * v_r + n_t * height + n_f * v_f
+    s1 = (
+        n_r * ((m_r - ref) * v_r + slope_r * _spread(step, n_r))
+        + n_t * ((m_t - ref) * height)
+        + n_f * ((m_f - ref) * v_f - slope_f * _spread(step, n_f))
+    )
     return s0, s1
+
+
+def _spread(step, n):
+    """The variance of ``n`` consecutive grid points."""
+    return step**2 * (n * n - 1.0) / 12.0
 
 
 @partial(jax.jit, static_argnums=0)
