@@ -51,10 +51,11 @@ from .system import FuzzySystem, Params
 # Rows per chunk for large batches: the (chunk, terms, grid) work stays in cache.
 CHUNK = 2048
 # Rows per chunk where every output takes the closed form: a few numbers per row and
-# no grid. XLA runs the steps of a loop on one core and splits the work of a call
-# without one across the cores, so fewer, longer chunks are faster (the grid pass
-# that the closed form falls back on runs in chunks of CHUNK inside it).
-CLOSED_CHUNK = 131072
+# no grid. On the CPU the same work ran about half as fast inside the steps of a loop
+# as in one call (which XLA spreads over the cores), so one long chunk beats many
+# short ones: 1.2e7 against 7.6e6 rows/s at 10^6 rows on 2 cores. The grid pass that
+# the closed form falls back on runs in chunks of CHUNK inside it.
+CLOSED_CHUNK = 2**20
 # Batches from this many rows take the closed-form centroid where it applies: fewer
 # flops per row, a longer compile, and on a few rows no faster than the grid pass.
 CLOSED_FORM_ROWS = 512
