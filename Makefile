@@ -16,8 +16,9 @@ $(STAMP): pyproject.toml
 # The suite in parallel (one process per core, a test file per process), without
 # the end-to-end tests marked slow; `make test-slow` runs those (CI runs both).
 # Files go to the workers in collection order, the largest first (tests/conftest.py).
+# Each run ends with its 15 slowest test steps (pytest --durations).
 JOBS ?= auto
-PYTEST := $(PY) -m pytest -q -n $(JOBS) --dist loadfile --no-loadscope-reorder
+PYTEST := $(PY) -m pytest -q -n $(JOBS) --dist loadfile --no-loadscope-reorder --durations=15
 
 test: $(STAMP)
 	$(VENV)/bin/ruff check .
