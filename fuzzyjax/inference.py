@@ -24,7 +24,7 @@ before anything touches the output grid; with ``min`` implication and another
 aggregation, large rule bases aggregate from binned activations
 (``fuzzyjax.aggregation``), and with ``sum`` aggregation and the centroid take the
 centroid's sums from tables of the sets' sums per degree (``fuzzyjax.tabulated``).
-Large batches run in chunks that stay in cache.
+Large batches run in chunks (``CHUNK``, or ``CLOSED_CHUNK`` for the closed form).
 
 NaN inputs: a NaN input matches no term, not even a negated one, so rules that test it
 do not fire (with ``or``, its other clauses still can); where no rule fires the output
@@ -50,10 +50,9 @@ from .system import FuzzySystem, Params
 
 # Rows per chunk for large batches: the (chunk, terms, grid) work stays in cache.
 CHUNK = 2048
-# Rows per chunk where every output takes the closed form: a few numbers per row and
-# no grid. On the CPU the same work ran about half as fast inside the steps of a loop
-# as in one call (which XLA spreads over the cores), so one long chunk beats many
-# short ones: 1.2e7 against 7.6e6 rows/s at 10^6 rows on 2 cores. The grid pass that
+# Rows per chunk where every output takes the closed form (no grid): on the CPU the
+# same work ran half as fast in a loop's steps as in one call, which XLA spreads over
+# the cores (1.2e7 against 7.6e6 rows/s at 10^6 rows on 2 cores). The grid pass that
 # the closed form falls back on runs in chunks of CHUNK inside it.
 CLOSED_CHUNK = 2**20
 # Batches from this many rows take the closed-form centroid where it applies: fewer
