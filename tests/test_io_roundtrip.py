@@ -183,8 +183,11 @@ def test_names_a_fis_cannot_hold_are_refused_on_save(seed, tmp_path):
         assert "both signs" in str(e) or "opposite signs" in str(e)
         return
     # (.fll holds fuzzylite's leftmost / rightmost maximum: MATLAB's som / lom on
-    # a range of one sign)
-    method = maximum_as(system.defuzzifier, system.outputs[0].universe, "position")
+    # a range of one sign, each output's own)
+    methods = [
+        maximum_as(system.defuzzifier, v.universe, "position") for v in system.outputs
+    ]
+    method = methods[0] if len(set(methods)) == 1 else tuple(methods)
     same(
         fllio.load_fll(tmp_path / "x.fll"), replace(system, defuzzifier=method), params
     )
