@@ -129,7 +129,8 @@ def names(text: str) -> tuple[str, ...]:
 
 def search_options(a) -> dict:
     """The ``tuning.tune`` keywords every tuning command maps the same way: the
-    swarm, the refinement and the checkpoint in ``--out``."""
+    swarm, the refinement (its program compiled while the swarm runs) and the
+    checkpoint in ``--out``."""
     return dict(
         key=a.seed,
         particles=a.particles,
@@ -142,6 +143,7 @@ def search_options(a) -> dict:
         clip_norm=a.clip_norm,
         checkpoint=Path(a.out) / CHECKPOINT,
         resume=a.resume,
+        compile_ahead=True,
     )
 
 

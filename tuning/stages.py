@@ -143,7 +143,13 @@ class Stages:
         self.times[name] = time.perf_counter() - start
         return state
 
-    def refine_stage(self, problem, vector, cost, steps, settings):
+    def refines(self, steps) -> bool:
+        """Whether ``refine_stage`` will run the refinement (not read it back)."""
+        return steps > 0 and "refine.vector" not in self.arrays
+
+    def refine_stage(self, problem, vector, cost, steps, settings, ahead=None):
+        """The refinement from ``vector`` (``ahead``: its program compiled ahead,
+        ``tuning.ahead.Ahead``, or ``None``)."""
         start = time.perf_counter()
         space = problem.space
         if "refine.vector" in self.arrays:
@@ -179,7 +185,10 @@ class Stages:
             z = vector
             if problem.normalized:
                 z = (vector - space.lower) / (space.upper - space.lower)
-            res = jit_refine(problem, z, steps, *settings)
+            if ahead is None:
+                res = jit_refine(problem, z, steps, *settings)
+            else:
+                res = ahead(problem, z)
             history = list(np.asarray(res.history, np.float64))
             if float(res.cost) < cost:
                 vector, cost = problem.vector(res.params), float(res.cost)

@@ -33,9 +33,10 @@ import numpy as np
 from . import pso as pso_
 from . import sharding as sharding_
 from . import strategy as strategy_
+from .ahead import Ahead
 from .space import SearchSpace
 from .space_cost import SpaceCost, as_cost
-from .stages import Stages, jit_cost, jit_init
+from .stages import Stages, jit_cost, jit_init, jit_refine
 
 STRATEGIES = ("pso", "none")
 
@@ -161,6 +162,7 @@ def tune(
     progress=None,
     chunk: int = 10,
     sharding="auto",
+    compile_ahead: bool = False,
 ) -> TuneResult:
     """Tune the parameters of ``space`` against ``cost``.
 
@@ -200,6 +202,9 @@ def tune(
         sharding: ``"auto"`` (every device, of every process after
             ``jax.distributed.initialize``, when the swarm splits evenly), ``None``
             or a ``jax.sharding.NamedSharding``.
+        compile_ahead: compile the refinement's program in a background thread
+            while the swarm runs (``tuning.ahead``: on a second core; the
+            command-line runs switch it on). The results are the same.
 
     Returns:
         A ``TuneResult``.
@@ -248,6 +253,15 @@ def tune(
         sharding = sharding_.population_sharding() if n > 1 else None
         if sharding is not None and not sharding_.fits(particles, sharding):
             sharding = None
+    refine_problem = SpaceCost(space, refine_cost, normalize)
+    refine_settings = (optimizer, float(learning_rate), clip_norm, refine_patience)
+    ahead = None
+    single = jax.process_count() == 1
+    if compile_ahead and single and strategy == "pso" and run.refines(refine_steps):
+        start = jax.ShapeDtypeStruct(space.lower.shape, dtype)
+        ahead = Ahead(
+            jit_refine, (refine_problem, start), (refine_steps, *refine_settings)
+        )
     # -- PSO
     if strategy == "pso":
         swarm = _swarm(
@@ -271,11 +285,7 @@ def tune(
         pso_vector, pso_cost = initial, initial_cost
     # -- refinement
     refined = run.refine_stage(
-        SpaceCost(space, refine_cost, normalize),
-        pso_vector,
-        pso_cost,
-        refine_steps,
-        (optimizer, float(learning_rate), clip_norm, refine_patience),
+        refine_problem, pso_vector, pso_cost, refine_steps, refine_settings, ahead
     )
     vector, best = refined
     params = space.decode(vector)

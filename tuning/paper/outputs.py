@@ -159,23 +159,47 @@ def plain_and_noisy(run, build, vectors):
     return plain_obj, plain, np.asarray(objectives.batch_path_costs(noisy_obj, vectors))
 
 
+def evaluated(run, space, x_tuned):
+    """What the report evaluates beside ``x_tuned``: ``(objective builder, labels,
+    vectors, controllers)``. The paper FLC: its default, published and tuned peaks
+    (trajectories: published and tuned); another controller: its reference decisions
+    and the tuned one (trajectories: each)."""
+    dtype = x_tuned.dtype
+    if run.args.controller == "fuzzy":
+        labels = ("default", "published", "tuned")
+        reference = (objectives.DEFAULT_VECTOR, objectives.PUBLISHED_VECTOR)
+        vectors = jnp.stack([*(jnp.asarray(v, dtype) for v in reference), x_tuned])
+        _, published = ctl.paper_fuzzy(dtype=run.args.dtype)
+        drawn = {"published": published, "tuned": space.decode(x_tuned)}
+        return objectives.paper_objective, labels, vectors, drawn
+    labels = (*space.points, "tuned")
+    vectors = jnp.stack(
+        [jnp.asarray(v, dtype) for v in space.points.values()] + [x_tuned]
+    )
+    drawn = {k: space.decode(v) for k, v in zip(labels, vectors, strict=True)}
+    return spec(run.args.controller).objective, labels, vectors, drawn
+
+
+def warm(run, space) -> None:
+    """Compile the report's programs (its cost tables and trajectories) by running
+    them once, the space's first reference point in place of the tuned one:
+    ``tuning.paper.run`` does it in a background thread while the tuning runs."""
+    stand_in = jnp.asarray(next(iter(space.points.values())), space.lower.dtype)
+    build, _, vectors, drawn = evaluated(run, space, stand_in)
+    objective, _, _ = plain_and_noisy(run, build, vectors)
+    for params in drawn.values():
+        objectives.trajectories(objective, params)
+
+
 def write_outputs(run, space, x_tuned, tuned_cost, pso_cost, rows, ga_res):
     """Evaluate the default, published and tuned controllers; write every output."""
     a = run.args
     start = time.perf_counter()
-    vectors = jnp.stack(
-        [
-            jnp.asarray(objectives.DEFAULT_VECTOR, x_tuned.dtype),
-            jnp.asarray(objectives.PUBLISHED_VECTOR, x_tuned.dtype),
-            x_tuned,
-        ]
-    )
-    plain_obj, plain, noisy = plain_and_noisy(run, objectives.paper_objective, vectors)
-    names = ("default", "published", "tuned")
+    build, names, vectors, drawn = evaluated(run, space, x_tuned)
+    plain_obj, plain, noisy = plain_and_noisy(run, build, vectors)
     columns_plain = dict(zip(names, plain, strict=True))
     columns_noisy = {} if noisy is None else dict(zip(names, noisy, strict=True))
-    tuned_params = space.decode(x_tuned)
-    _, published_ctl = ctl.paper_fuzzy(dtype=a.dtype)
+    tuned_params = drawn["tuned"]
     record = {
         "vector": [float(v) for v in np.asarray(x_tuned, dtype=np.float64)],
         "names": dict(
@@ -254,7 +278,7 @@ def write_outputs(run, space, x_tuned, tuned_cost, pso_cost, rows, ga_res):
     # Figures.
     title = spec("fuzzy").title
     what = f"{title[0].upper()}{title[1:]}, {run_name(run)}"
-    _figures(run, rows, plain_obj, {"published": published_ctl, "tuned": tuned_params})
+    _figures(run, rows, plain_obj, drawn)
     _, published = fj.presets.paper_controller(dtype=a.dtype)
     for name, params, label in (
         ("memberships_before.png", published, "published parameters"),
@@ -303,15 +327,11 @@ def write_controller_outputs(run, space, x_tuned, tuned_cost, pso_cost, rows, ga
     a = run.args
     s = spec(a.controller)
     start = time.perf_counter()
-    labels = (*space.points, "tuned")
-    vectors = jnp.stack(
-        [jnp.asarray(v, x_tuned.dtype) for v in space.points.values()] + [x_tuned]
-    )
-
-    plain_obj, plain, noisy = plain_and_noisy(run, s.objective, vectors)
+    build, labels, vectors, drawn = evaluated(run, space, x_tuned)
+    plain_obj, plain, noisy = plain_and_noisy(run, build, vectors)
     columns_plain = dict(zip(labels, plain, strict=True))
     columns_noisy = {} if noisy is None else dict(zip(labels, noisy, strict=True))
-    tuned_params = space.decode(x_tuned)
+    tuned_params = drawn["tuned"]
     vector = [float(v) for v in np.asarray(x_tuned, dtype=np.float64)]
     record = {
         "controller": a.controller,
@@ -336,12 +356,7 @@ def write_controller_outputs(run, space, x_tuned, tuned_cost, pso_cost, rows, ga
     out = run.out
     report.write_json(out / "best.json", record)
     report.write_history(out / "history.csv", rows)
-    _figures(
-        run,
-        rows,
-        plain_obj,
-        {label: space.decode(v) for label, v in zip(labels, vectors, strict=True)},
-    )
+    _figures(run, rows, plain_obj, drawn)
     run.timings["report"] = time.perf_counter() - start
     _write_summary(
         run,

@@ -21,6 +21,7 @@ import jax
 import numpy as np
 
 from .. import checkpoint
+from ..ahead import in_background
 from ..cli_common import search_options
 from ..options import UsageError
 from ..tune import TuneResult, tune
@@ -57,15 +58,21 @@ class RunInfo:
 
 
 class Progress:
-    """``tune``'s progress callback: a bar per stage (best cost shown) and the
-    caller's ``on_checkpoint(stage, counters)`` after every checkpoint."""
+    """``tune``'s progress callback: a bar per stage (best cost shown), the
+    caller's ``on_checkpoint(stage, counters)`` after every checkpoint and
+    ``on_first()`` once, at the first."""
 
-    def __init__(self, disable: bool, on_checkpoint=None):
+    def __init__(self, disable: bool, on_checkpoint=None, on_first=None):
         self.disable, self.on_checkpoint = disable, on_checkpoint
+        self.on_first = on_first
         self.bars: dict = {}
 
     def __call__(self, stage, done, total, best):
         from tqdm import tqdm
+
+        if self.on_first is not None:
+            first, self.on_first = self.on_first, None
+            first()
 
         bar = self.bars.get(stage)
         if bar is None:
@@ -176,16 +183,26 @@ def execute(args, on_checkpoint=None) -> dict:
     info = RunInfo(args, Path(args.out), tuple(args.paths.split(",")), config_of(args))
     if args.resume:
         check_resume(info.out / CHECKPOINT, info.config)
-    progress = Progress(args.no_progress, on_checkpoint)
+    space = spec(args.controller).space(args.dtype)
+    warming = []
+
+    def warm():
+        # at the first checkpoint (the swarm's program compiled and running) the
+        # report's programs start compiling on another core
+        warming.append(in_background(lambda: outputs.warm(info, space)))
+
+    single = jax.process_count() == 1
+    progress = Progress(args.no_progress, on_checkpoint, warm if single else None)
     try:
         result = tune_controller(args, progress)
     finally:
         progress.close()
+    for thread in warming:
+        thread.join()
     info.timings.update(result.times)
     norm = result.refinement["start_grad_norm"]
     info.refine_steps_taken = result.refinement["steps_taken"]
     info.refine_grad_norm = norm if norm is not None and np.isfinite(norm) else None
-    space = spec(args.controller).space(args.dtype)
     vector = space.project(jax.numpy.asarray(result.vector))
     write = (
         outputs.write_outputs
