@@ -7,6 +7,7 @@ and its defuzzifiers (``defuzz``), the range midpoint where nothing fires."""
 
 from __future__ import annotations
 
+import math
 import re
 
 import numpy as np
@@ -126,8 +127,11 @@ def _defuzz(z, mu, method):
     if method == "centroid":
         return float(np.sum(mu * z) / np.sum(mu))
     if method == "bisector":
-        half, area = np.sum(mu) / 2, np.cumsum(mu)
-        return float(z[np.argmax(area >= half)])
+        # the half and each cumulated area exactly rounded (fsum): where the half
+        # falls on a sample in exact arithmetic, that sample is the one reached
+        half = math.fsum(mu) / 2
+        area = [math.fsum(mu[: k + 1]) for k in range(len(mu))]
+        return float(z[np.argmax(np.array(area) >= half)])
     top = z[mu == mu.max()]
     if method == "mom":
         return float(np.mean(top))
