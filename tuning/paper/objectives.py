@@ -330,7 +330,6 @@ def path_costs(objective, decision):
 
 
 @jax.jit
-@jax.jit
 def trajectories(objective, params):
     """Poses ``(num_paths, N, 3)`` of the controller with ``params`` on the paths,
     jitted (one compilation for every ``params`` of one structure)."""
