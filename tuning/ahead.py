@@ -1,9 +1,11 @@
 """Compiling ahead: programs whose arguments are known in advance, compiled in a
 background thread while the caller goes on.
 
-The tuning runs keep one core busy with the swarm's rollouts; on a machine with a
-second core, the refinement's program (``Ahead``, ``tune(..., compile_ahead=True)``)
-and the report's (``in_background``, ``tuning.paper.run``) compile there meanwhile.
+The tuning runs keep about one core busy with the swarm's rollouts; on a machine
+with a second core, the refinement's program (``Ahead``, ``tune(...,
+compile_ahead=True)``) and the report's (``in_background``, ``tuning.paper.run``)
+compile there meanwhile, and the experiment's controllers run two at a time
+(``in_callers_setting``, ``tuning.paper.experiment.run_all``).
 The results are the same as without: a program compiled ahead is used only for
 arguments of the shapes and dtypes it was compiled for.
 """
@@ -16,17 +18,27 @@ import jax
 import jax.numpy as jnp
 
 
-def in_background(work) -> threading.Thread:
-    """Start ``work()`` in a daemon thread with the caller's dtype setting
-    (``jax.enable_x64`` is also a thread-local context) and return the thread.
-    An exception in ``work`` ends it quietly: the caller's own call of the same
-    program raises it again where it matters."""
+def in_callers_setting(fn):
+    """``fn`` to be run in another thread with the caller's dtype setting
+    (``jax.enable_x64`` is also a thread-local context)."""
     x64 = jax.dtypes.canonicalize_dtype(jnp.float64) == jnp.float64
+
+    def run(*args):
+        with jax.enable_x64(x64):
+            return fn(*args)
+
+    return run
+
+
+def in_background(work) -> threading.Thread:
+    """Start ``work()`` in a daemon thread (``in_callers_setting``) and return the
+    thread. An exception in ``work`` ends it quietly: the caller's own call of the
+    same program raises it again where it matters."""
+    work = in_callers_setting(work)
 
     def run():
         try:
-            with jax.enable_x64(x64):
-                work()
+            work()
         except Exception:
             pass
 

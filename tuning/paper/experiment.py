@@ -10,6 +10,8 @@ many seeds, reduced to metrics inside the call so that no per-seed trace is kept
 
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
 from functools import partial
 from typing import NamedTuple
 
@@ -18,6 +20,8 @@ import jax.numpy as jnp
 import numpy as np
 
 import dynamics as dyn
+
+from ..ahead import in_callers_setting
 
 
 class Entry(NamedTuple):
@@ -113,10 +117,22 @@ def _programs(controller, pose0):
     return clean_and_noisy, monte_carlo
 
 
+def _run_group(controller, members, paths, keys, pose0):
+    """The noise-free traces, one noisy example and the Monte Carlo of the entries
+    ``members`` of one controller, their parameters stacked (host arrays)."""
+    clean_and_noisy, monte_carlo = _programs(controller, pose0)
+    batch = jax.tree.map(lambda *x: jnp.stack(x), *[m.params for m in members])
+    trajectory, metrics = clean_and_noisy(batch, paths, keys[0], len(members))
+    noise = monte_carlo(batch, paths, keys, len(members))
+    return jax.tree.map(np.asarray, (trajectory, metrics, noise))
+
+
 def run_all(entries, paths, key, seeds: int, pose0=dyn.INITIAL_POSE, progress=None):
     """Every entry without noise, one noisy example, and the noise Monte Carlo.
 
-    Entries with the same controller run in one call, their parameters stacked.
+    Entries with the same controller run in one call, their parameters stacked;
+    on a machine of more than one core two controllers run at a time (one
+    compiles while the other runs; the results do not depend on it).
 
     Args:
         entries: the ``Entry`` list.
@@ -133,22 +149,21 @@ def run_all(entries, paths, key, seeds: int, pose0=dyn.INITIAL_POSE, progress=No
     for e in entries:
         groups.setdefault(e.controller, []).append(e)
     keys = jax.random.split(key, seeds)
-    results = {}
     items = list(groups.items())
-    for controller, members in progress(items) if progress else items:
-        clean_and_noisy, monte_carlo = _programs(controller, pose0)
-        batch = jax.tree.map(lambda *x: jnp.stack(x), *[m.params for m in members])
-        trajectory, metrics = clean_and_noisy(batch, paths, keys[0], len(members))
-        noise = monte_carlo(batch, paths, keys, len(members))
-        host = jax.tree.map(np.asarray, (trajectory, metrics, noise))
-        for i, m in enumerate(members):
-            t, mt, n = jax.tree.map(lambda x, i=i: x[i], host)
-            results[m.key] = Result(
-                trajectory=jax.tree.map(lambda x: x[0], t),
-                metrics=jax.tree.map(lambda x: x[0], mt),
-                example=jax.tree.map(lambda x: x[1], t),
-                noise=n,
-            )
+    run = in_callers_setting(lambda item: _run_group(*item, paths, keys, pose0))
+    results = {}
+    with ThreadPoolExecutor(2 if (os.cpu_count() or 1) > 1 else 1) as pool:
+        hosts = pool.map(run, items)  # in order, each as it is done
+        shown = progress(items) if progress else items
+        for (_, members), host in zip(shown, hosts, strict=True):
+            for i, m in enumerate(members):
+                t, mt, n = jax.tree.map(lambda x, i=i: x[i], host)
+                results[m.key] = Result(
+                    trajectory=jax.tree.map(lambda x: x[0], t),
+                    metrics=jax.tree.map(lambda x: x[0], mt),
+                    example=jax.tree.map(lambda x: x[1], t),
+                    noise=n,
+                )
     return results
 
 
