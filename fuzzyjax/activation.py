@@ -79,7 +79,7 @@ def _rank(key, ascending: bool):
 def activate(activation: Activation, strength):
     """The activation degree of every rule, shape ``(B, R)`` like ``strength``."""
     a = activation
-    if a.method == "general":
+    if a.method == "general" or strength.shape[-1] == 0:  # (no rules: nothing)
         return strength
     positive = strength > 0
     if a.method == "proportional":

@@ -52,7 +52,7 @@ def is_empty(total):
 
 
 def _peak(weights):
-    m = jnp.max(weights, axis=-1, keepdims=True)
+    m = jnp.max(weights, axis=-1, keepdims=True, initial=0.0)  # (no rules: 0)
     return jnp.where(m >= jnp.finfo(weights.dtype).tiny, m, 1.0)
 
 
@@ -202,7 +202,7 @@ MAMDANI = {
 
 
 def _largest(value):
-    m = jnp.max(jnp.abs(value), axis=-1, keepdims=True)
+    m = jnp.max(jnp.abs(value), axis=-1, keepdims=True, initial=0.0)
     return jax.lax.stop_gradient(jnp.where(m >= jnp.finfo(value.dtype).tiny, m, 1.0))
 
 

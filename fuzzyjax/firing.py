@@ -253,7 +253,7 @@ def column_activations(system: FuzzySystem, inputs: dict, weights, x):
 
 def _activations_by_columns(system: FuzzySystem, inputs: dict, weights, x):
     columns = _strength_columns(system, inputs, clipped_weights(weights), x)
-    if system.activation != GENERAL:  # a function of all the rules' strengths
+    if system.activation != GENERAL and columns:  # a function of all the strengths
         columns = list(activate(system.activation, jnp.stack(columns, axis=-1)).T)
     result = []
     for o in range(len(system.outputs)):

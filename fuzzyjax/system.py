@@ -36,6 +36,8 @@ class FuzzySystem:
         inputs: input variables, in the order of the last axis of ``x``.
         outputs: output variables, in the order of the last axis of ``y``.
         rules: ``Rule`` objects or rule text (see ``fuzzyjax.rules.parse_rule``).
+            With no rules nothing fires, and every output is its default
+            (``default_values``), as a file saved before any rule was written.
         kind: ``"mamdani"`` or ``"sugeno"``.
         and_method: ``"min"`` or ``"product"``.
         or_method: ``"max"`` or ``"probor"``.
@@ -113,8 +115,6 @@ class FuzzySystem:
                         "output may share a name; two inputs or two outputs may not)"
                     )
                 seen.add(v.name)
-        if not self.rules:
-            raise ValueError("a system needs at least one rule")
         if self.kind not in ("mamdani", "sugeno"):
             raise ValueError(f"kind {self.kind!r} is not 'mamdani' or 'sugeno'")
         operators.check_method("and_method", self.and_method, operators.AND_METHODS)

@@ -52,9 +52,12 @@ def inputs_of(system, seed=0):
 )
 def test_file_loads_and_agrees_with_matlab_semantics(row):
     path = CORPUS / "fis" / row["file"]
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")  # a well-formed file loads without a guess
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
         system, _ = load_fis(path)
+    # A well-formed file loads without a guess; one with no rules says so.
+    want_warning = ["the system has no rules"] if not system.rules else []
+    assert [str(w.message).split(": ", 1)[1][:23] for w in caught] == want_warning
     x = inputs_of(system)
     want = evalfis(read(path.read_text(encoding="utf-8")), x)
     span = np.array([v.universe[1] - v.universe[0] for v in system.outputs])

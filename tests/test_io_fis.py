@@ -174,8 +174,6 @@ def test_num_rules_disagreeing_with_the_rules_warns_and_uses_the_rules():
         with pytest.warns(fisio.FisWarning, match=rf"bad\.fis, line {line}: NumRules"):
             system, _ = fisio.loads(text, "bad.fis")
         assert system.n_rules == n_rules
-    e = error_of(HAND_WRITTEN_MAMDANI[: HAND_WRITTEN_MAMDANI.index("1 1, 1")])
-    assert "at least one rule" in e.reason and "file ends" in e.reason
 
 
 def test_unknown_membership_function():

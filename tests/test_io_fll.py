@@ -322,8 +322,9 @@ def test_truncated_file_names_the_end_and_what_was_expected():
     assert str(e).startswith("bad.fll, line ")
     e = error_of(HAND_WRITTEN[: HAND_WRITTEN.index("OutputVariable:")])
     assert "OutputVariable" in e.reason and "file ends" in e.reason
-    e = error_of(HAND_WRITTEN[: HAND_WRITTEN.index("  rule:")])
-    assert "rule" in e.reason and "file ends" in e.reason
+    # A RuleBlock with no rules yet loads (nothing fires: every output its default).
+    system, _ = fllio.loads(HAND_WRITTEN[: HAND_WRITTEN.index("  rule:")])
+    assert system.n_rules == 0
 
 
 @pytest.mark.parametrize(

@@ -2,7 +2,8 @@
 
 Random systems (1-4 inputs, 2-7 terms each, every membership shape of
 ``fuzzyjax.membership.SHAPES``, coincident knots and tiny widths among them, every
-operator and defuzzifier, Mamdani and Sugeno) meet inputs drawn by hypothesis from
+operator and defuzzifier, Mamdani and Sugeno; one seed in nine has no rules, one in
+five an output that no rule concludes) meet inputs drawn by hypothesis from
 NaN, +-inf, the largest finite values, huge and denormal numbers, the terms' knots
 and their float neighbours, and points on and far off the universes, with traced
 parameters moved at random. Checked: outputs are finite and inside the output
@@ -21,6 +22,7 @@ cores).
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import itertools
 import math
@@ -169,6 +171,15 @@ def random_system(seed: int) -> fj.FuzzySystem:
         connective = "or" if len(chosen) > 1 and rng.random() < 0.3 else "and"
         weight = float(rng.choice([1.0, 0.0, rng.uniform(0.0, 1.0)], p=[0.6, 0.1, 0.3]))
         rules.append(fj.Rule(antecedent, consequent, connective, weight))
+    if seed % 9 == 8:  # a system whose rules are still to be written
+        rules = []
+    elif seed % 5 == 4 and n_out > 1:  # an output that no rule concludes
+        rules = [
+            dataclasses.replace(r, consequent=r.consequent[:1])
+            if r.consequent[0][0] == "y0"
+            else dataclasses.replace(r, consequent=(("y0", "t0"),))
+            for r in rules
+        ]
     k = seed // 2
     if kind == "mamdani":
         and_m, or_m, implication, aggregation = MAMDANI[k % len(MAMDANI)]

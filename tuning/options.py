@@ -16,6 +16,7 @@ import math
 import os
 import sys
 import tempfile
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 
@@ -170,7 +171,8 @@ def _one_line(message) -> str:
 def guarded(prog: str, run: Callable[[], int], refused=()) -> int:
     """Call ``run()``; a ``UsageError``, an exception of ``refused`` or an
     ``OSError`` becomes one line on stderr and exit status 2 (the parser's own
-    exits, ``--help`` and its one-line errors, return their status).
+    exits, ``--help`` and its one-line errors, return their status). A warning
+    is one line on stderr too (``PROG: warning: ...``).
 
     Args:
         prog: the command's name, first on the line.
@@ -183,15 +185,20 @@ def guarded(prog: str, run: Callable[[], int], refused=()) -> int:
     """
     from .compile_cache import enable
 
+    def show(message, category, filename, lineno, file=None, line=None):
+        print(f"{prog}: warning: {_one_line(message)}", file=sys.stderr)
+
     enable()
-    try:
-        return run()
-    except SystemExit as e:  # argparse: --help (0), or its one-line error (2)
-        return e.code
-    except (UsageError, *refused) as e:
-        message = _one_line(e)
-    except OSError as e:
-        where = f" {e.filename}" if e.filename else ""
-        message = f"cannot read or write{where}: {_reason(e)}"
+    with warnings.catch_warnings():
+        warnings.showwarning = show  # a warning is one line too (restored on exit)
+        try:
+            return run()
+        except SystemExit as e:  # argparse: --help (0), or its one-line error (2)
+            return e.code
+        except (UsageError, *refused) as e:
+            message = _one_line(e)
+        except OSError as e:
+            where = f" {e.filename}" if e.filename else ""
+            message = f"cannot read or write{where}: {_reason(e)}"
     print(f"{prog}: error: {message}", file=sys.stderr)
     return 2

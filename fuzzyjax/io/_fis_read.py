@@ -325,7 +325,13 @@ class _Reader(_Grammar):
                     f"{len(rules)} rules; the {len(rules)} rules are used",
                 )
         if not rules:
-            self.fail_end("expected at least one rule in [Rules]")
+            # readfis reads such a file (a system whose rules are still to be
+            # written); evalfis then fires nothing and returns the middle of each
+            # output's range, as fuzzyjax's defaults do.
+            self.warn(
+                rules_section.line if rules_section else self.end,
+                "the system has no rules: every output is the middle of its range",
+            )
         resolution, grid = self.grid(resolution, grid, kind)
         try:
             return FuzzySystem(

@@ -224,8 +224,6 @@ class _Reader(_Variables):
         for rb in rule_blocks:
             for line, text in rb.rules:
                 rules.append(self.rule(line, text, inputs, outputs))
-        if not rules:
-            self.fail_end("expected at least one 'rule:'")
         inputs, outputs, rules = self.restore_names(
             in_blocks, inputs, out_blocks, outputs, rules
         )

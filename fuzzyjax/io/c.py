@@ -159,6 +159,8 @@ def check_exportable(system: FuzzySystem) -> None:
     if not isinstance(system, FuzzySystem):
         raise ValueError(f"system must be a FuzzySystem, got {type(system).__name__}")
     _check_fields(system, "the system's")
+    if not system.rules:
+        _refuse("a system without rules (every output would be its default)")
     for setting, allowed in KNOWN.items():
         value = getattr(system, setting)
         if system.kind == "sugeno" and setting in ("implication", "aggregation"):

@@ -36,7 +36,9 @@ only) and a ``Range`` of one point (``[0 0]``; not for a Mamdani output). A ``%`
 comment may follow a value or a section header. Files are read as UTF-8 (with or without
 a byte-order mark), UTF-16 with a byte-order mark, else cp1252. ``NumRules`` that
 disagrees with the rules present gives a ``FisWarning`` and the rules present are used,
-as MATLAB's ``readfis`` does. Variable units are not written (the format has no place
+as MATLAB's ``readfis`` does. A file with no rules (saved before any was written)
+loads with a ``FisWarning``: nothing fires, and every output is the middle of its range,
+as in ``evalfis``. Variable units are not written (the format has no place
 for them).
 
 A rule line has one membership-function index per input (``0`` = don't care, a

@@ -78,6 +78,7 @@ implication and aggregation are read too.
 Default values: ``default: nan`` (fuzzylite: NaN when no rule fires) loads as our
 midpoint default, since our outputs are never NaN; ``save_fll`` always writes the
 value we return (the midpoint or the system's default), so fuzzylite returns it too.
+A RuleBlock with no rules yet loads: nothing fires, and every output is its default.
 
 Output grids: fuzzylite's integral defuzzifiers sample cell midpoints. A system with
 ``grid="endpoints"`` (``N`` points from lo to hi inclusive) is written with its output
