@@ -1,18 +1,26 @@
 """File fuzzer: mutated and truncated .fis / .fll text, random bytes, every encoding.
 
-Each case either loads (a valid system) or raises a ``FormatError`` that names the
-file and a line of it; never another exception, never a hang (each case has a time
-limit). The quick setting runs in ``make test``; ``FUZZYJAX_FUZZ_CASES=20000`` (per
-format) runs a long one, and ``FUZZYJAX_FUZZ_SEED`` picks another stream.
+The files mutated are hand-written ones, every real file of the corpus
+(``tests/corpus``) and every fuzzylite example engine. Each case either loads (a
+valid system) or raises a ``FormatError`` that names the file and a line of it;
+never another exception, never a hang (each case has a time limit). Some of the
+mutants that load (``EVALUATED`` per format) are also evaluated, on rows across and
+beyond their universes with NaN and infinite ones: every output is finite. The
+quick setting runs in ``make test``; ``FUZZYJAX_FUZZ_CASES=20000`` (per format) runs
+a long one, ``FUZZYJAX_FUZZ_EVALUATED`` sets how many loaded mutants are evaluated
+(each compiles) and ``FUZZYJAX_FUZZ_SEED`` picks another stream.
 """
 
 from __future__ import annotations
 
 import codecs
 import os
+import re
 import signal
 import warnings
+from pathlib import Path
 
+import jax.numpy as jnp
 import numpy as np
 import pytest
 from io_systems import HAND_WRITTEN_MAMDANI, HAND_WRITTEN_SUGENO
@@ -25,12 +33,26 @@ from fuzzyjax.io import fll as fllio
 from fuzzyjax.io.common import lines, text_of
 
 CASES = int(os.environ.get("FUZZYJAX_FUZZ_CASES", "400"))
+EVALUATED = int(os.environ.get("FUZZYJAX_FUZZ_EVALUATED", "6"))
 SEED = int(os.environ.get("FUZZYJAX_FUZZ_SEED", "0"))
 LIMIT_S = 2.0  # per case; loading these files takes milliseconds
 
-FIS_SEEDS = (HAND_WRITTEN_MAMDANI, HAND_WRITTEN_SUGENO, ODD_NAMES)
-FLL_SEEDS = tuple(fllio.dumps(*fisio.loads(text)) for text in FIS_SEEDS) + (
-    fllio.dumps(*fj.presets.paper_controller()),
+HERE = Path(__file__).parent
+EXAMPLES = HERE.parents[1] / "shared/oracles/fuzzylite-examples"
+
+
+def _texts(folder: Path, pattern: str) -> tuple[str, ...]:
+    paths = sorted(folder.rglob(pattern)) if folder.is_dir() else []
+    return tuple(text_of(p.read_bytes(), str(p)) for p in paths)
+
+
+HAND_WRITTEN = (HAND_WRITTEN_MAMDANI, HAND_WRITTEN_SUGENO, ODD_NAMES)
+FIS_SEEDS = HAND_WRITTEN + _texts(HERE / "corpus", "*.fis")
+FLL_SEEDS = (
+    tuple(fllio.dumps(*fisio.loads(text)) for text in HAND_WRITTEN)
+    + (fllio.dumps(*fj.presets.paper_controller()),)
+    + _texts(HERE / "corpus", "*.fll")
+    + _texts(EXAMPLES, "*.fll")
 )
 SIGNIFICANT = list("[]'\"(),:=%#\n\r\t -+.0123456789eE") + [
     "Inf",
@@ -69,11 +91,38 @@ ENCODINGS = (
 )
 
 
+NUMBER = re.compile(r"-?\d+(\.\d*)?([eE][-+]?\d+)?")
+ODD_NUMBERS = ["0", "-0", "1", "-1", "1e30", "-1e30", "1e-30", "3.4e38", "1e-45"]
+
+
+def _renumbered(rng, line: str) -> str:
+    """``line`` with one of its numbers replaced: an odd value, its negation, or
+    itself scaled (the structure stays, so the file often still loads)."""
+    found = list(NUMBER.finditer(line))
+    if not found:
+        return line
+    m = found[int(rng.integers(len(found)))]
+    value = float(m.group())
+    new = str(
+        rng.choice(
+            [
+                str(rng.choice(ODD_NUMBERS)),
+                repr(-value),
+                repr(value * float(rng.choice([1e-6, 0.5, 2.0, 1e6]))),
+            ]
+        )
+    )
+    return line[: m.start()] + new + line[m.end() :]
+
+
 def mutate(rng, text: str) -> bytes:
     lines = text.split("\n")
     for _ in range(int(rng.integers(1, 4))):
-        op = int(rng.integers(8))
-        if op == 0 and lines:  # delete a line
+        op = int(rng.integers(10))
+        if op >= 8 and lines:  # change a number (twice as often as each other edit)
+            k = int(rng.integers(len(lines)))
+            lines[k] = _renumbered(rng, lines[k])
+        elif op == 0 and lines:  # delete a line
             del lines[int(rng.integers(len(lines)))]
         elif op == 1 and lines:  # repeat a line
             k = int(rng.integers(len(lines)))
@@ -147,7 +196,28 @@ def check(loads, data: bytes, source: str):
         signal.signal(signal.SIGALRM, old)
     assert isinstance(system, fj.FuzzySystem)
     system.check_params(params)
-    return "loaded"
+    return system, params
+
+
+def rows(rng, system, n=48):
+    """Rows across and beyond every input's universe, with NaN and infinite ones."""
+    lo = np.array([v.universe[0] for v in system.inputs])
+    hi = np.array([v.universe[1] for v in system.inputs])
+    span = np.maximum(hi - lo, 1.0)
+    x = rng.uniform(lo - 0.2 * span, hi + 0.2 * span, (n, len(lo)))
+    x[:4] = np.array([np.nan, np.inf, -np.inf, 1e30])[:, None]
+    return x.astype(np.float32)
+
+
+def assert_evaluates(rng, system, params, data):
+    """A loaded system's outputs are finite (a stateful one over a sequence)."""
+    x = jnp.asarray(rows(rng, system))
+    evaluate = fj.evaluate_sequence if system.is_stateful else fj.evaluate
+    try:
+        y = np.asarray(evaluate(system, params, x))
+    except Exception as e:  # noqa: BLE001
+        raise AssertionError(f"evaluation: {type(e).__name__}: {e}\n{data!r}") from e
+    assert np.isfinite(y).all(), (y, data)
 
 
 @pytest.mark.parametrize(
@@ -156,20 +226,30 @@ def check(loads, data: bytes, source: str):
 )
 def test_mutated_files_load_or_name_file_and_line(fmt, loads, seeds, record_property):
     rng = np.random.default_rng([SEED, len(fmt)])
-    outcomes = {"loaded": 0, "refused": 0}
+    outcomes = {"loaded": 0, "refused": 0, "evaluated": 0}
     for case in range(CASES):
         if case % 10 == 9:
             data = random_bytes(rng)
         else:
             data = mutate(rng, seeds[int(rng.integers(len(seeds)))])
-        outcomes[check(loads, data, f"case{case}.{fmt}")] += 1
+        loaded = check(loads, data, f"case{case}.{fmt}")
+        if loaded == "refused":
+            outcomes["refused"] += 1
+            continue
+        outcomes["loaded"] += 1
+        # spread the evaluations over the run (each one compiles)
+        every = max(1, CASES // (30 * max(EVALUATED, 1)))
+        if outcomes["evaluated"] < EVALUATED and outcomes["loaded"] % every == 0:
+            assert_evaluates(rng, *loaded, data)
+            outcomes["evaluated"] += 1
     record_property("outcomes", outcomes)
     # the mutations are small: some files still load, most are refused
     assert outcomes["loaded"] > 0 and outcomes["refused"] > CASES // 4
 
 
 def test_the_seeds_themselves_load():
-    for text in FIS_SEEDS:
-        assert check(fisio.loads, text.encode(), "s.fis") == "loaded"
-    for text in FLL_SEEDS:
-        assert check(fllio.loads, text.encode(), "s.fll") == "loaded"
+    assert len(FIS_SEEDS) > 100 and len(FLL_SEEDS) > 30
+    for text in HAND_WRITTEN:
+        assert check(fisio.loads, text.encode(), "s.fis") != "refused"
+    for text in FLL_SEEDS[: len(HAND_WRITTEN) + 1]:
+        assert check(fllio.loads, text.encode(), "s.fll") != "refused"
