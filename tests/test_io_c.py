@@ -102,8 +102,30 @@ def _systems():
     # product AND over many inputs: the strengths underflow, the log path decides
     cases["anfis-sugeno"] = anfis("sugeno", n=12)
     cases["anfis-mamdani"] = anfis("mamdani", n=12, n_rules=4, seed=3)
+    for kind in ("mamdani", "sugeno"):
+        cases[f"unconcluded-{kind}"] = _unconcluded(kind)
     cases.update(_examples())
     return cases
+
+
+def _unconcluded(kind: str):
+    """A random two-output system whose second output no rule concludes on (it is
+    its default)."""
+    seed = 200
+    while True:
+        system, _ = random_system(np.random.default_rng(seed), kind=kind)
+        if len(system.outputs) == 2:
+            break
+        seed += 1
+    first, last = (v.name for v in system.outputs)
+    fallback = ((first, system.outputs[0].terms[0].name),)
+    rules = tuple(
+        dataclasses.replace(
+            r, consequent=tuple(c for c in r.consequent if c[0] != last) or fallback
+        )
+        for r in system.rules
+    )
+    return dataclasses.replace(system, rules=rules)
 
 
 HEDGED_RULES = (
@@ -378,6 +400,7 @@ def test_the_cases_cover_every_feature():
     assert any(t.is_or.any() for t in tables)
     assert any((t.antecedent < 0).any() for t in tables)
     assert any(s.defaults is not None for s in systems)
+    assert any(t.consequent.max(0).min() < 0 for t in tables)  # an output unconcluded
     assert len([n for n in NAMES if n.startswith("fll:")]) > 20
 
 

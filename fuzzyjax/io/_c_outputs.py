@@ -67,6 +67,8 @@ class OutputWriter:
             return ""
         P, T, parts = self.prefix, self.t.name, []
         for o, (z, sets, relative) in enumerate(self.sampled):
+            if not sets:  # no rule concludes on it: it is its default
+                continue
             v = self.s.outputs[o]
             about = (
                 f"the {len(z)} samples of [{v.universe[0]:g}, {v.universe[1]:g}] "
