@@ -72,7 +72,18 @@ def _check_input(system: FuzzySystem, x):
         x = x.astype(jnp.result_type(float))
     if jnp.finfo(x.dtype).bits < 32:
         x = x.astype(jnp.float32)  # float16 / bfloat16: computed in float32
-    return x
+    return locked_in_range(system.inputs, x)
+
+
+def locked_in_range(variables, values):
+    """``values`` ``(..., len(variables))`` with those of the variables that lock
+    their range (``Variable.lock_range``) clipped to it; NaN stays NaN."""
+    locked = [i for i, v in enumerate(variables) if v.lock_range]
+    if not locked:
+        return values
+    lo = np.array([v.universe[0] if v.lock_range else -np.inf for v in variables])
+    hi = np.array([v.universe[1] if v.lock_range else np.inf for v in variables])
+    return jnp.clip(values, lo.astype(values.dtype), hi.astype(values.dtype))
 
 
 def check_universes(system: FuzzySystem, dtype) -> None:
@@ -244,7 +255,8 @@ def _evaluate_rows(system, params, x, closed=True, previous=None, degrees=None):
             if system.lock_previous[o]:  # (the outputs after it read the kept one)
                 keep = ~fired[-1] & previous[1][:, o]
                 value = jnp.where(keep, previous[0][:, o], value)
-        outputs.append(value)
+        # (the outputs after it, and the value kept, read the clipped one)
+        outputs.append(locked_in_range(system.outputs[o : o + 1], value[:, None])[:, 0])
     if previous is not None:
         return jnp.stack(outputs, axis=-1), jnp.stack(fired, axis=-1)
     return jnp.stack(outputs, axis=-1)

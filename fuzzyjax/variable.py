@@ -166,9 +166,14 @@ class Variable:
     """A linguistic variable with a universe ``(lo, hi)`` and its terms.
 
     An input may have no terms (its value then reaches only Sugeno ``linear``
-    consequents) and a universe of one point (``lo == hi``, as fuzzylite allows:
-    inputs are not clipped); ``FuzzySystem`` refuses outputs without terms and
-    Mamdani outputs of one point (their grid would have no width).
+    consequents) and a universe of one point (``lo == hi``, as fuzzylite allows);
+    ``FuzzySystem`` refuses outputs without terms and Mamdani outputs of one point
+    (their grid would have no width).
+
+    Values are not clipped to the universe unless ``lock_range`` is set
+    (fuzzylite's ``lock-range: true``): an input is then clipped before anything
+    reads it (its terms and Sugeno ``linear`` consequents), an output's value
+    (default or kept previous value included) after it is computed. NaN stays NaN.
 
     ``unit`` (e.g. ``"mm"``) is shown in plot labels; ``.fis`` and ``.fll`` have no
     place for it, so the files do not carry it.
@@ -178,10 +183,15 @@ class Variable:
     universe: tuple[float, float]
     terms: tuple[Term, ...]
     unit: str = ""
+    lock_range: bool = False
 
     def __post_init__(self):
         if not isinstance(self.name, str):
             raise ValueError(f"variable name {self.name!r} must be a string")
+        if not isinstance(self.lock_range, bool):
+            raise ValueError(
+                f"variable {self.name!r}: lock_range {self.lock_range!r} is not a bool"
+            )
         if not isinstance(self.unit, str):
             raise ValueError(
                 f"variable {self.name!r}: unit {self.unit!r} is not a string"

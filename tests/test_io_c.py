@@ -104,8 +104,21 @@ def _systems():
     cases["anfis-mamdani"] = anfis("mamdani", n=12, n_rules=4, seed=3)
     for kind in ("mamdani", "sugeno"):
         cases[f"unconcluded-{kind}"] = _unconcluded(kind)
+        cases[f"lock-range-{kind}"] = _lock_range(kind)
     cases.update(_examples())
     return cases
+
+
+def _lock_range(kind: str):
+    """A random system whose first input and first output lock their range."""
+    system, _ = random_system(np.random.default_rng(300), kind=kind, defaults=True)
+
+    def lock(variables):
+        return (dataclasses.replace(variables[0], lock_range=True), *variables[1:])
+
+    return dataclasses.replace(
+        system, inputs=lock(system.inputs), outputs=lock(system.outputs)
+    )
 
 
 def _unconcluded(kind: str):
@@ -401,6 +414,8 @@ def test_the_cases_cover_every_feature():
     assert any((t.antecedent < 0).any() for t in tables)
     assert any(s.defaults is not None for s in systems)
     assert any(t.consequent.max(0).min() < 0 for t in tables)  # an output unconcluded
+    variables = [v for s in systems for v in (*s.inputs, *s.outputs)]
+    assert any(v.lock_range for v in variables)
     assert len([n for n in NAMES if n.startswith("fll:")]) > 20
 
 

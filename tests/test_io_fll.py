@@ -356,7 +356,6 @@ def test_truncated_file_names_the_end_and_what_was_expected():
         ("Centroid 200", "Tsukamoto", "defuzzifier 'Tsukamoto' is not supported"),
         ("conjunction: Minimum", "conjunction: EinsteinSum", "'EinsteinSum'"),
         ("accumulation: Maximum", "accumulation: Minimum", "'Minimum'"),
-        ("  range: 0 10", "  range: 0 10\n  lock-range: true", "lock-range"),
         ("  range: 0 10", "  range: 10 0", "finite lo <= hi"),
         ("  range: 0 10", "  range: 0 10\n  enabled: false", "disabled input 'food'"),
         ("  range: 0 10", "  range: 0 10\n  colour: red", "'colour' is not a key"),

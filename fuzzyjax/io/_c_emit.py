@@ -32,6 +32,14 @@ class Writer(OutputWriter, LogFiringWriter):
     def lit(self, v) -> str:
         return self.t.literal(v)
 
+    def locked(self, v, value: str) -> str:
+        """``value`` clipped to ``v``'s range where ``v`` locks it
+        (``Variable.lock_range``); NaN stays NaN."""
+        if not v.lock_range:
+            return value
+        lo, hi = (self.lit(u) for u in v.universe)
+        return f"({value} < {lo} ? {lo} : ({value} > {hi} ? {hi} : {value}))"
+
     # ------------------------------------------------------------ header
     def _describe(self, v, index) -> str:
         unit = self.units.get(v.name, v.unit)
@@ -117,7 +125,7 @@ class Writer(OutputWriter, LogFiringWriter):
                 lines.append(f"    const int missing{i} = in[{i}] != in[{i}];")
             lines += [
                 "    {",
-                f"        const {T} x = fj_input(in[{i}]);",
+                f"        const {T} x = fj_input({self.locked(v, f'in[{i}]')});",
                 "        if (x != x) {",
             ]
             lines += [f"            mu{i}[{k}] = {self.lit(0)};" for k in used_terms[i]]
@@ -227,6 +235,12 @@ class Writer(OutputWriter, LogFiringWriter):
                 f"in[i] > {big} ? {big} : (in[i] < -{big} ? -{big} : in[i]));",
                 "    }",
             ]
+            lines += [  # (inside the range: no saturation)
+                f"    xs[{i}] = in[{i}] != in[{i}] ? {self.lit(0)} : "
+                f"{self.locked(v, f'in[{i}]')};"
+                for i, v in enumerate(s.inputs)
+                if v.lock_range
+            ]
         lines.append(f"    {P}_firing_strengths(in, strength);")
         lines += activation_lines(s.activation, s.n_rules, self.t)
         if log_firing.applies(s):
@@ -240,6 +254,8 @@ class Writer(OutputWriter, LogFiringWriter):
                 lines += self._mamdani_output(o)
             else:
                 lines += self._sugeno_output(o)
+            if v.lock_range:
+                lines.append(f"        out[{o}] = {self.locked(v, f'out[{o}]')};")
             lines.append("    }")
         lines.append("}")
         return "\n".join(lines)

@@ -125,6 +125,12 @@ def dumps(system: FuzzySystem, params: Params, *, fuzzylite_mfs: bool = False) -
                 f"output {v.name!r} has default {value:g} where no rule fires; .fis "
                 f"has no default (MATLAB returns the range midpoint {v.midpoint:g})"
             )
+    locked = [v.name for v in (*s.inputs, *s.outputs) if v.lock_range]
+    if locked:
+        _refuse(
+            f"variable {locked[0]!r} locks its range (lock_range: its values are "
+            "clipped to it); .fis has no such setting, and MATLAB does not clip"
+        )
     if s.is_stateful:
         _refuse(
             "lock_previous (an output keeping its previous value where no rule "

@@ -33,14 +33,7 @@ class _Variables(_Grammar):
             )
         if not self.boolean(block, "enabled", True):
             self.fail(block.keys["enabled"][1], f"disabled {label} {name!r}")
-        if self.boolean(block, "lock-range", False) and (
-            label == "input" or kind == "sugeno"
-        ):
-            self.fail(
-                block.keys["lock-range"][1],
-                f"lock-range: true (clipping {label} {name!r} to its range) is not "
-                "supported",
-            )
+        lock_range = self.boolean(block, "lock-range", False)
         universe = self.universe(block)
         if not block.terms and label == "output":
             self.fail(block.line, f"{label} {name!r} has no terms")
@@ -56,7 +49,7 @@ class _Variables(_Grammar):
             t if k == t.name else replace(t, name=k, label=t.name)
             for k, t in zip(keys, terms, strict=True)
         ]
-        return Variable(name, universe, tuple(terms))
+        return Variable(name, universe, tuple(terms), lock_range=lock_range)
 
     def function_names(self, in_blocks, inputs, out_blocks, outputs, kind):
         """Refuse, with the term's line, a Function reading a name it cannot: a
@@ -100,7 +93,7 @@ class _Variables(_Grammar):
             terms.append(replace(t, name=name, label=label))
             renamed[t.name] = name
         try:
-            v = Variable(block.options.get("name", v.name), v.universe, tuple(terms))
+            v = replace(v, name=block.options.get("name", v.name), terms=tuple(terms))
         except ValueError as e:
             self.fail(block.line, f"the names a '# fuzzyjax:' comment gives: {e}")
         return v, renamed

@@ -139,12 +139,14 @@ def dumps(system: FuzzySystem, params: Params) -> str:
             f"InputVariable: {ident}{_kept(v.name, ident)}",
             "  enabled: true",
             f"  range: {number(lo)} {number(hi)}",
-            "  lock-range: false",
+            f"  lock-range: {'true' if v.lock_range else 'false'}",
         ]
         lines += [_term_line(v, t, "input", terms[t.name]) for t in v.terms]
     mamdani = s.kind == "mamdani"
     for o, (v, default) in enumerate(zip(s.outputs, s.default_values(), strict=True)):
         ident, terms = outs[v.name]
+        if v.lock_range:  # (what evaluate returns: fuzzylite clips to the range below)
+            default = min(max(default, v.universe[0]), v.universe[1])
         lines.append(f"OutputVariable: {ident}{_kept(v.name, ident)}")
         universe = v.universe
         given, resolution = s.defuzzifier_of(o), s.resolution_of(o)
@@ -180,7 +182,7 @@ def dumps(system: FuzzySystem, params: Params) -> str:
         lines += [
             "  enabled: true",
             f"  range: {number(universe[0])} {number(universe[1])}",
-            "  lock-range: false",
+            f"  lock-range: {'true' if v.lock_range else 'false'}",
             f"  aggregation: {aggregation}",
             f"  defuzzifier: {defuzzifier}",
             f"  default: {number(default)}",

@@ -114,7 +114,7 @@ FIELDS = {
         "name",
         "activation",
     },
-    Variable: {"name", "universe", "terms", "unit"},
+    Variable: {"name", "universe", "terms", "unit", "lock_range"},
     Term: {"name", "shape", "parameters", "label"},
     Rule: {
         "antecedent",

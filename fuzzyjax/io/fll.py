@@ -89,14 +89,17 @@ comment from which ``load_fll`` restores the original range.
 Outputs in premises (chained engines: ``if power is LOW then ...``) read the output
 term's activation by the rules before them (``FuzzySystem.chained_clauses``);
 ``x is any`` is the ``any`` hedge (always 1); ``lock-previous: true`` makes the
-system stateful (``FuzzySystem.lock_previous``, ``fuzzyjax.evaluate_sequence``).
+system stateful (``FuzzySystem.lock_previous``, ``fuzzyjax.evaluate_sequence``);
+``lock-range: true`` clips the variable's values to its range
+(``Variable.lock_range``): an input before anything reads it, an output after it
+is computed.
 
 Refused when loading (with the file, line and feature named): rules mixing ``and``
 and ``or``, ``any`` in a conclusion, per-output differences in aggregation, terms we
 lack, Function terms reading other names, a height other than 1, an activation other
-than General over several RuleBlocks, lock-range on inputs or Sugeno outputs,
-disabled variables or rule blocks. Refused when saving: parameters that break a
-shape's rules.
+than General over several RuleBlocks, disabled variables or rule blocks, an engine
+with no InputVariable or no OutputVariable. Refused when saving: parameters that
+break a shape's rules.
 
 Two terms of one variable may share a name, as in fuzzylite: a rule naming it finds
 the first, and the later one keeps the name as its label under a key of its own

@@ -10,7 +10,7 @@ import jax.numpy as jnp
 
 from .. import defuzzify as dz
 from .. import firing, prepared
-from ..inference import _check_input, _chunked
+from ..inference import _check_input, _chunked, locked_in_range
 from .firing import _firing_rows, _grid, _output_bounds, sample_output_bounds
 from .reduction import _switch_points, _weights
 from .system import Type2OutputSets, Type2Params, Type2System, TypeReduced
@@ -128,7 +128,7 @@ def evaluate_type2(system: Type2System, params: Type2Params, x):
         rounding with the closed form it takes for them).
     """
     interval = type_reduce(system, params, x)
-    return 0.5 * (interval.left + interval.right)
+    return locked_in_range(system.base.outputs, 0.5 * (interval.left + interval.right))
 
 
 @jax.jit
