@@ -77,9 +77,16 @@ def _sig(x, a, c):
     return 1.0 / (1.0 + np.exp(-a * (x - c)))
 
 
+# How many parameters each function reads: the leading ones (older MATLAB versions
+# padded parameter vectors with zeros to the longest).
+READS = dict(trimf=3, trapmf=4, gaussmf=2, gauss2mf=4, gbellmf=3, sigmf=2, dsigmf=4)
+READS.update(psigmf=4, smf=2, zmf=2, pimf=4)
+
+
 def mf(kind: str, x, p):
     """MATLAB's membership function ``kind`` with parameters ``p`` at ``x``."""
     x = np.asarray(x, float)
+    p = p[: READS.get(kind, len(p))]
     if kind == "trimf":
         a, b, c = p
         y = np.zeros_like(x)

@@ -55,9 +55,12 @@ def test_file_loads_and_agrees_with_matlab_semantics(row):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         system, _ = load_fis(path)
-    # A well-formed file loads without a guess; one with no rules says so.
-    want_warning = ["the system has no rules"] if not system.rules else []
-    assert [str(w.message).split(": ", 1)[1][:23] for w in caught] == want_warning
+    # A well-formed file loads without a guess; one with no rules says so, and one
+    # written by an older MATLAB that padded parameter vectors with zeros.
+    said = [str(w.message) for w in caught]
+    assert ("has no rules" in " ".join(said)) == (not system.rules)
+    for message in said:
+        assert "has no rules" in message or "older MATLAB's padding" in message
     x = inputs_of(system)
     want = evalfis(read(path.read_text(encoding="utf-8")), x)
     span = np.array([v.universe[1] - v.universe[0] for v in system.outputs])

@@ -301,3 +301,20 @@ def test_a_check_of_the_whole_system_names_the_variable_s_section():
     e = error_of(text)
     assert "no width to defuzzify over" in e.reason
     assert e.line == line_of(text, "[Output1]")
+
+
+def test_zero_padded_parameters_of_older_matlab_load_with_a_warning():
+    """Older MATLAB versions padded parameter vectors with zeros to the longest one
+    (a trimf beside a trapmf: [0 5 10 0]); their functions read the leading ones."""
+    padded = HAND_WRITTEN_MAMDANI.replace("[0 5 10]", "[0 5 10 0]")
+    line = line_of(padded, "[0 5 10 0]")
+    with pytest.warns(fisio.FisWarning, match=rf"line {line}: .*1 trailing zeros"):
+        system, params = fisio.loads(padded, "bad.fis")
+    want = fisio.loads(HAND_WRITTEN_MAMDANI)
+    assert system == want[0]
+    x = np.random.default_rng(0).uniform(0, 10, (50, 2))
+    np.testing.assert_array_equal(
+        np.asarray(fj.evaluate(system, params, x)), np.asarray(fj.evaluate(*want, x))
+    )
+    e = error_of(HAND_WRITTEN_MAMDANI.replace("[0 5 10]", "[0 5 10 1]"))
+    assert "trimf takes 3 parameters" in e.reason and "got 4" in e.reason

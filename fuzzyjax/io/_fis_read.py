@@ -139,6 +139,17 @@ class _Reader(_Grammar):
         expected = n_inputs + 1 if mf.order is None else len(mf.order)
         if mf.shape == "discrete":  # fuzzylite's x y pairs
             expected = max(2, len(params) + len(params) % 2)
+        elif len(params) > expected and not any(params[expected:]):
+            # Older MATLAB versions padded every parameter vector with zeros to the
+            # longest (a trimf beside a trapmf: [-10 0 10 0]); their functions read
+            # the leading parameters.
+            self.warn(
+                line,
+                f"MF{k} {name!r} of {var!r}: {mf_type} takes {expected} parameters; "
+                f"the {len(params) - expected} trailing zeros (older MATLAB's "
+                "padding) are ignored",
+            )
+            params = params[:expected]
         if len(params) != expected:
             spec = (
                 "x y pairs"

@@ -38,8 +38,10 @@ a byte-order mark), UTF-16 with a byte-order mark, else cp1252. ``NumRules`` tha
 disagrees with the rules present gives a ``FisWarning`` and the rules present are used,
 as MATLAB's ``readfis`` does. A file with no rules (saved before any was written)
 loads with a ``FisWarning``: nothing fires, and every output is the middle of its range,
-as in ``evalfis``. Variable units are not written (the format has no place
-for them).
+as in ``evalfis``. Parameter vectors padded with trailing zeros (as older MATLAB
+versions wrote them: a ``trimf`` beside a ``trapmf`` as ``[-10 0 10 0]``) load with a
+``FisWarning``, the padding ignored. Variable units are not written (the format has
+no place for them).
 
 A rule line has one membership-function index per input (``0`` = don't care, a
 negative index = NOT), a comma, one index per output (``0`` = no consequent), the weight
