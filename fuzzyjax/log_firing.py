@@ -72,7 +72,9 @@ def log_strengths(system: FuzzySystem, inputs: dict, weights, x):
     """
     tables = system.tables
     values, columns = side_by_side(system, inputs, x)
-    logs, positive = safe_log(values), values > 0
+    logs, positive = _with_gaussian_logs(
+        system, inputs, x, safe_log(values), values > 0
+    )
     total = fired = None
     for c in range(columns.shape[1]):
         column = jnp.asarray(columns[:, c])
@@ -101,6 +103,17 @@ def _combine(system: FuzzySystem, o: int, relative):
     if system.aggregation == "max":
         return jnp.max(jnp.where(mask, relative[:, None, :], 0.0), -1)
     return relative @ jnp.asarray(mask.T, relative.dtype)
+
+
+def _with_gaussian_logs(system, inputs, x, logs, positive):
+    """``logs`` and ``positive`` ``(B, N)`` of the side-by-side degrees, with the
+    Gaussian columns' exact logs (``side_by_side.gaussian_logs``) wherever they are
+    defined: a Gaussian degree below the dtype's range still has its log."""
+    for first, log, near in table.gaussian_logs(system, inputs, x):
+        cols = slice(first, first + log.shape[1])
+        logs = logs.at[:, cols].set(jnp.where(near, log, logs[:, cols]))
+        positive = positive.at[:, cols].set(near | positive[:, cols])
+    return logs, positive
 
 
 def _log_or_minus_inf(v):
@@ -137,7 +150,10 @@ def _relative_by_rows(system: FuzzySystem, inputs: dict, weights, x):
     ]
     degrees = table.degrees(system, inputs, x)
     # (the logs outside the loop: inside, XLA would fuse the log into every gather)
-    arrays = (_log_or_minus_inf(degrees),)
+    logs, positive = _with_gaussian_logs(
+        system, inputs, x, _log_or_minus_inf(degrees), degrees > 0
+    )
+    arrays = (jnp.where(positive, logs, -jnp.inf),)
     if system.tables.is_or.any():
         arrays += (degrees,)
         w = clipped_weights(weights)[jnp.asarray(plan.order)][:, None]

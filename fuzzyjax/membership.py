@@ -60,18 +60,29 @@ linear             ``(k_1, ..., k_n, c)``     Sugeno consequent ``k . x + c``
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
 
-# Exponent bound: where a function's exponent passes it, the degree is set to exactly
-# 0 (or 1); the difference is below exp(-80) ~ 1.8e-35, and every exponential stays
-# finite, so values and gradients do too.
-MAX_EXPONENT = 80.0
-# |x - mean| / sigma beyond which a Gaussian's exponent passes MAX_EXPONENT.
-_GAUSSIAN_REACH = (2.0 * MAX_EXPONENT) ** 0.5
+
+def max_exponent(dtype) -> float:
+    """Exponent bound of ``dtype``: where a function's exponent passes it, the degree
+    is exactly 0 (or 1). ``exp(-bound)`` is still a normal number and ``exp(bound)``
+    finite, so values and gradients are: 86 in float32 (``exp(-86)`` ~ 4.5e-38), 707
+    in float64 (~ 9.8e-308). A degree that small still counts as firing, as MATLAB
+    counts any positive strength."""
+    return float(math.floor(-math.log(float(jnp.finfo(dtype).tiny)))) - 1.0
+
+
+def gaussian_reach(dtype) -> float:
+    """``|x - mean| / sigma`` beyond which a Gaussian's exponent passes
+    ``max_exponent``."""
+    return (2.0 * max_exponent(dtype)) ** 0.5
+
+
 # Bound on the bell's exponent b: far beyond any useful value, and 2 b log|t| stays
 # finite for every finite t.
 _MAX_BELL_POWER = 1e30
@@ -162,9 +173,10 @@ def gaussian(x, mean, sigma):
     ``mean``, 0 elsewhere)."""
     _, positive, safe = _spread(x, sigma)
     d = x - mean
-    near = jnp.abs(d) < _GAUSSIAN_REACH * safe  # false for infinite d
-    t = bounded_ratio(jnp.where(near, d, 0.0) / _GAUSSIAN_REACH, safe)
-    value = jnp.where(near, jnp.exp(-0.5 * jnp.square(_GAUSSIAN_REACH * t)), 0.0)
+    reach = gaussian_reach(jnp.result_type(d, 0.0))
+    near = jnp.abs(d) < reach * safe  # false for infinite d
+    t = bounded_ratio(jnp.where(near, d, 0.0) / reach, safe)
+    value = jnp.where(near, jnp.exp(-0.5 * jnp.square(reach * t)), 0.0)
     return jnp.where(positive, value, jnp.where(x == mean, 1.0, 0.0))
 
 
@@ -179,9 +191,10 @@ def bell(x, a, b, c):
     finite_d = jnp.where(jnp.isfinite(d), d, big)
     log_t = jnp.log(jnp.where(nonzero, finite_d, 1.0)) - jnp.log(safe)
     power = jnp.clip(b, -_MAX_BELL_POWER, _MAX_BELL_POWER)
-    exponent = jnp.clip(2.0 * power * log_t, -MAX_EXPONENT, MAX_EXPONENT)
+    bound = max_exponent(jnp.result_type(d, 0.0))
+    exponent = jnp.clip(2.0 * power * log_t, -bound, bound)
     value = jnp.where(nonzero, 1.0 / (1.0 + jnp.exp(exponent)), 1.0)
-    value = jnp.where(nonzero & (exponent >= MAX_EXPONENT), 0.0, value)  # 1 at c
+    value = jnp.where(nonzero & (exponent >= bound), 0.0, value)  # 1 at c
     return jnp.where(positive, value, jnp.where(x == c, 1.0, 0.0))
 
 
@@ -189,15 +202,16 @@ def sigmoid(x, slope, center):
     """Logistic ``1 / (1 + exp(-slope (x - center)))``."""
     d = x - center
     finite = jnp.isfinite(d)
+    bound = max_exponent(jnp.result_type(d, slope, 0.0))
     # an infinite distance gives the limit: 0 or 1 (0.5 for a zero slope)
     z = jnp.where(
         finite,
         slope * jnp.where(finite, d, 0.0),
-        jnp.sign(slope) * jnp.sign(d) * MAX_EXPONENT,
+        jnp.sign(slope) * jnp.sign(d) * bound,
     )
-    z = jnp.clip(z, -MAX_EXPONENT, MAX_EXPONENT)
+    z = jnp.clip(z, -bound, bound)
     value = 1.0 / (1.0 + jnp.exp(-z))
-    return jnp.where(z <= -MAX_EXPONENT, 0.0, jnp.where(z >= MAX_EXPONENT, 1.0, value))
+    return jnp.where(z <= -bound, 0.0, jnp.where(z >= bound, 1.0, value))
 
 
 def _spline_rise(x, a, b):
@@ -275,13 +289,14 @@ def cosine(x, center, width):
 def spike(x, center, width):
     """``exp(-|10 (x - center) / width|)``; ``width == 0`` is 1 at ``center`` only.
 
-    Exactly 0 where the exponent passes ``MAX_EXPONENT``.
+    Exactly 0 where the exponent passes ``max_exponent``.
     """
     _, positive, safe = _spread(x, width)
     d = x - center
-    near = jnp.abs(d) < (MAX_EXPONENT / 10.0) * safe  # false for infinite d
-    t = bounded_ratio(jnp.where(near, d, 0.0) * (10.0 / MAX_EXPONENT), safe)
-    value = jnp.where(near, jnp.exp(-MAX_EXPONENT * jnp.abs(t)), 0.0)
+    bound = max_exponent(jnp.result_type(d, 0.0))
+    near = jnp.abs(d) < (bound / 10.0) * safe  # false for infinite d
+    t = bounded_ratio(jnp.where(near, d, 0.0) * (10.0 / bound), safe)
+    value = jnp.where(near, jnp.exp(-bound * jnp.abs(t)), 0.0)
     return jnp.where(positive, value, jnp.where(x == center, 1.0, 0.0))
 
 

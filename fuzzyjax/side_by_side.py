@@ -22,8 +22,14 @@ import numpy as np
 from . import hedges
 from .expression_ops import evaluate as evaluate_expression
 from .firing import clause_keys
-from .membership import FUNCTION, membership
+from .membership import FUNCTION, membership, min_width
 from .system import FuzzySystem
+
+# How many sigmas from its mean a Gaussian clause keeps a log (``gaussian_logs``):
+# beyond, its degree counts as 0. Its degree exp(-t^2 / 2) is below float32's range
+# from t ~ 13 (float64's from t ~ 38); its log -t^2 / 2 is not, and the gradients
+# stay finite up to here.
+LOG_REACH = 1e6
 
 
 @lru_cache(maxsize=16)
@@ -129,3 +135,38 @@ def clause_columns(system: FuzzySystem) -> np.ndarray:
             key = clauses.get((r, int(i)), int(tables.antecedent[r, i]))
             columns[r, c] = column[int(i), key, bool(tables.negated[r, i])]
     return columns
+
+
+def gaussian_logs(system: FuzzySystem, inputs: dict, x):
+    """The exact logs of the Gaussian terms' degrees, ``-((x - mean) / sigma)^2 / 2``,
+    for the products of degrees in log space (``fuzzyjax.log_firing``), where the
+    degree itself underflows to 0: per group of Gaussian terms (``layout``),
+    ``(first column, log, positive)``, the last two of shape ``(B, n)``, ``n`` its
+    consecutive columns. ``positive`` is false for a NaN input, beyond ``LOG_REACH``
+    sigmas (an infinite input too) and off the mean of a Gaussian narrower than
+    ``min_width`` (a spike, whose degree is 0 or 1 in ``degrees``)."""
+    groups, column, _, _ = layout(system)
+    result = []
+    for shape, members in groups:
+        if shape != "gaussian":
+            continue
+        where = np.array([i for i, _ in members])
+        p = jnp.stack(
+            [
+                inputs[system.inputs[i].name][system.inputs[i].terms[k].name]
+                for i, k in members
+            ],
+            axis=-1,
+        )
+        mean, sigma = p[0], jnp.abs(p[1])
+        v = x[:, where]
+        missing = jnp.isnan(v)
+        d = jnp.where(missing, 0.0, v) - mean
+        wide = sigma > min_width(v, sigma)
+        safe = jnp.where(wide, sigma, 1.0)
+        near = ~missing & wide & (jnp.abs(d) < LOG_REACH * safe)  # (not for inf)
+        # (the C export computes the same operations: d times the reciprocal)
+        t = jnp.where(near, d, 0.0) * (1.0 / safe)
+        log = -0.5 * (t * t)
+        result.append((column[members[0][0], members[0][1], False], log, near))
+    return result

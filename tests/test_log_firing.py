@@ -103,6 +103,60 @@ def test_gaussian_weight_exp_minus_32_decides_the_output():
         assert float(got[0, 0]) == 7.0
 
 
+def test_gaussian_degrees_below_the_dtype_keep_their_logs():
+    """Every degree far below float32's (and float64's) range, as at a point far from
+    every cluster of a subtractive-clustering ANFIS: the weighted average from the
+    exact logs. Rule 2's log is -0.5 * 39^2 = -760.5 against rule 1's -800, so its
+    weight is exp(39.5) times rule 1's."""
+    x = fj.Variable(
+        "x",
+        (-50.0, 50.0),
+        (fj.Term("a", "gaussian", (0.0, 1.0)), fj.Term("b", "gaussian", (1.0, 1.0))),
+    )
+    z = fj.Variable("z", (-1.0, 1.0), (fj.Term("u", "gaussian", (0.0, 1e3)),))
+    y = fj.Variable(
+        "y",
+        (0.0, 10.0),
+        (fj.Term("p", "constant", (2.0,)), fj.Term("q", "constant", (6.0,))),
+    )
+    system = fj.FuzzySystem(
+        (x, z),
+        (y,),
+        ("if x is a and z is u then y is p", "if x is b and z is u then y is q"),
+        kind="sugeno",
+        defuzzifier="weighted_average",
+        and_method="product",
+    )
+    assert log_firing.applies(system)
+    r = math.exp(-39.5)  # w1 / w2
+    want = (2.0 * r + 6.0) / (r + 1.0)
+    rows = [[40.0, 0.0], [-39.0, 0.0], [40.0, np.nan], [np.inf, 0.0]]
+    want_rows = [
+        want,
+        (2.0 + 6.0 * math.exp(-39.5)) / (1.0 + math.exp(-39.5)),
+        5.0,
+        5.0,
+    ]
+    for dtype, tol in ((jnp.float32, 1e-6), (jnp.float64, 1e-14)):
+        with jax.enable_x64(dtype == jnp.float64):
+            params = system.init_params(dtype)
+            xs = jnp.asarray(rows, dtype)
+            got = np.asarray(fj.evaluate(system, params, xs))[:, 0]
+            np.testing.assert_allclose(got, want_rows, rtol=0, atol=tol * 10)
+            g = jax.grad(lambda p, xs=xs: fj.evaluate(system, p, xs).sum())(params)
+            assert all(np.isfinite(np.asarray(v)).all() for v in jax.tree.leaves(g))
+
+
+def test_the_exponent_bound_is_the_dtypes():
+    assert fj.membership.max_exponent(jnp.float32) == 86.0
+    assert fj.membership.max_exponent(jnp.float64) == 707.0
+    with jax.enable_x64(True):  # exp(-450): cut to 0 by a float32 bound, not here
+        d = fj.membership.gaussian(jnp.asarray(30.0, jnp.float64), 0.0, 1.0)
+        assert float(d) == pytest.approx(math.exp(-450.0), rel=1e-12)
+    d = fj.membership.gaussian(jnp.asarray(13.0, jnp.float32), 0.0, 1.0)
+    assert float(d) == pytest.approx(math.exp(-84.5), rel=1e-5)
+
+
 @pytest.fixture(scope="module")
 def sugeno_case():
     system = anfis("sugeno")

@@ -10,7 +10,10 @@ from __future__ import annotations
 import numpy as np
 
 from .. import firing
+from ..membership import min_width
+from ..side_by_side import LOG_REACH
 from . import _c_names as names
+from ._c_outputs import values
 
 
 class LogFiringWriter:
@@ -30,17 +33,32 @@ class LogFiringWriter:
         P, T, s, tables = self.prefix, self.t.name, self.s, self.s.tables
         zero, one = self.lit(0), self.lit(1)
         used = [i for i in range(len(s.inputs)) if (tables.antecedent[:, i] >= 0).any()]
-        and_rules = ~tables.is_or
+        exact = self._gaussian_logs()
+        linear = any(  # an AND clause whose log is taken from its degree
+            k >= 0 and ((i, k) not in exact or tables.negated[r, i])
+            for r in np.flatnonzero(~tables.is_or)
+            for i, k in enumerate(tables.antecedent[r])
+        )
         lines = [
             f"static void {P}_log_strengths(const {T} in[{P}_N_INPUTS],",
             f"    const {T} strength[{P}_N_RULES], {T} logs[{P}_N_RULES],",
             f"    int fired[{P}_N_RULES])",
             "{",
-            *([f"    {T} c;"] if (tables.antecedent[and_rules] >= 0).any() else []),
+            *([f"    {T} c;"] if linear else []),
             *self._fuzzify(every_missing=True),
             *(f"    (void)mu{i};\n    (void)missing{i};" for i in used),
             "    (void)strength;",
         ]
+        for (i, k), (mean, reach, sigma) in exact.items():
+            x = self.locked(s.inputs[i], f"in[{i}]")
+            inv = self.t.value(1) / self.t.value(sigma)
+            lines += [
+                f"    const {T} d{i}_{k} = fj_input({x}) - {self.lit(mean)};",
+                f"    const int near{i}_{k} = !missing{i} && "
+                f"{self.terms._use('abs')}(d{i}_{k}) < {self.lit(reach)};",
+                f"    const {T} t{i}_{k} = near{i}_{k} ? d{i}_{k} * {self.lit(inv)} : "
+                f"{zero};",
+            ]
         weights = np.clip(np.asarray(self.p.rule_weights, self.t.np), 0, 1)
         for r, rule in enumerate(s.rules):
             lines.append(f"    /* {r + 1}. {names.comment(rule)} */")
@@ -55,6 +73,12 @@ class LogFiringWriter:
             for i, k in enumerate(tables.antecedent[r]):
                 if k < 0:
                     continue
+                if (i, k) in exact and not tables.negated[r, i]:  # the exact log
+                    lines += [
+                        f"    fired[{r}] = fired[{r}] && near{i}_{k};",
+                        f"    logs[{r}] += {self.lit(-0.5)} * (t{i}_{k} * t{i}_{k});",
+                    ]
+                    continue
                 m = f"mu{i}[{k}]"
                 lines += [
                     f"    c = {f'{one} - {m}' if tables.negated[r, i] else m};",
@@ -67,6 +91,24 @@ class LogFiringWriter:
                 lines.append(f"    fired[{r}] = 0;")
         lines.append("}")
         return "\n".join(lines)
+
+    def _gaussian_logs(self) -> dict:
+        """``{(input, term): (mean, reach, sigma)}`` of the Gaussian terms that AND
+        rules test unnegated, wider than ``min_width``: their logs are taken exactly
+        (``side_by_side.gaussian_logs``), within ``reach`` (``LOG_REACH`` sigmas)."""
+        s, tables = self.s, self.s.tables
+        found = {}
+        for r in np.flatnonzero(~tables.is_or):
+            for i, k in enumerate(tables.antecedent[r]):
+                t = s.inputs[i].terms[k] if k >= 0 else None
+                if t is None or t.shape != "gaussian" or tables.negated[r, i]:
+                    continue
+                mean, sigma = values(self.p.inputs[s.inputs[i].name], self.t.np)[t.name]
+                sigma = abs(sigma)
+                if sigma > min_width(np.zeros((), self.t.np)):
+                    reach = self.t.value(LOG_REACH) * sigma
+                    found[int(i), int(k)] = (mean, reach, sigma)
+        return found
 
     def relative_lines(self, o: int) -> list[str]:
         """Output ``o``'s activations from the log strengths, relative to the

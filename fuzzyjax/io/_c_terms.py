@@ -16,7 +16,7 @@ import re
 
 import numpy as np
 
-from ..membership import _GAUSSIAN_REACH, _MAX_BELL_POWER, MAX_EXPONENT
+from ..membership import _MAX_BELL_POWER, gaussian_reach, max_exponent
 from . import _c_norms
 
 # Helper functions of the generated code, emitted only when used. ``T`` and ``L(v)``
@@ -143,9 +143,9 @@ class CType:
 
     def expand(self, code: str) -> str:
         """A helper's template in this type (see ``HELPERS``)."""
-        code = code.replace("MAXEXP", repr(float(MAX_EXPONENT)))
-        code = code.replace("INVREACH", repr(1.0 / _GAUSSIAN_REACH))
-        code = code.replace("REACH", repr(_GAUSSIAN_REACH))
+        code = code.replace("MAXEXP", repr(max_exponent(self.np)))
+        code = code.replace("INVREACH", repr(1.0 / gaussian_reach(self.np)))
+        code = code.replace("REACH", repr(gaussian_reach(self.np)))
         code = code.replace("TMAX", "FLT_MAX" if self.name == "float" else "DBL_MAX")
         code = code.replace("TMIN", "FLT_MIN" if self.name == "float" else "DBL_MIN")
         code = code.replace("RTINY", self.literal(float(np.finfo(self.np).tiny) ** 0.5))
@@ -255,7 +255,7 @@ class TermWriter:
         spread, positive = self._spread(sigma)
         if not positive:
             return self._spike(x, mean)
-        reach = self.t.value(_GAUSSIAN_REACH) * spread
+        reach = self.t.value(gaussian_reach(self.t.np)) * spread
         inv = self.t.value(1) / spread
         return (
             f"{self._use('gauss')}(({x} - {self.lit(mean)}), {self.lit(reach)}, "
@@ -367,13 +367,14 @@ class TermWriter:
         if not positive:
             return self._spike(x, center)
         d = f"({x} - {self.lit(center)})"
-        reach = self.t.value(MAX_EXPONENT / 10.0) * span
+        bound = max_exponent(self.t.np)
+        reach = self.t.value(bound / 10.0) * span
         inv = self.t.value(1) / span
-        scaled = f"({d} * {self.lit(10.0 / MAX_EXPONENT)})"
+        scaled = f"({d} * {self.lit(10.0 / bound)})"
         t = f"{self._use('abs')}({scaled} * {self.lit(inv)})"
         return (
             f"({self._use('abs')}{d} < {self.lit(reach)} ? "
-            f"{self._exp()}({self.lit(-MAX_EXPONENT)} * {t}) : {self.lit(0)})"
+            f"{self._exp()}({self.lit(-bound)} * {t}) : {self.lit(0)})"
         )
 
     def _concave(self, x, inflection, end) -> str:
