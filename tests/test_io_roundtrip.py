@@ -150,6 +150,16 @@ def test_random_names_round_trip_through_fis_and_fll(seed):
         defuzzifiers=FLL_DEFUZZIFIERS,
     )
     system, params = renamed(rng, base)
+    system = replace(  # some variables lock their range (.fll's lock-range)
+        system,
+        **{
+            side: tuple(
+                replace(v, lock_range=bool(rng.random() < 0.3))
+                for v in getattr(system, side)
+            )
+            for side in ("inputs", "outputs")
+        },
+    )
     text = fllio.dumps(system, params)
     same(fllio.loads(text), system, params)
     if seed < 3:  # fuzzylite reads what was written: every name an identifier
