@@ -70,10 +70,15 @@ import jax.numpy as jnp
 
 def max_exponent(dtype) -> float:
     """Exponent bound of ``dtype``: where a function's exponent passes it, the degree
-    is exactly 0 (or 1). ``exp(-bound)`` is still a normal number and ``exp(bound)``
-    finite, so values and gradients are: 86 in float32 (``exp(-86)`` ~ 4.5e-38), 707
-    in float64 (~ 9.8e-308). A degree that small still counts as firing, as MATLAB
-    counts any positive strength."""
+    is exactly 0 (or 1), and ``exp(bound)`` stays finite, so values and gradients do.
+    707 in float64 (``exp(-707)`` ~ 9.8e-308, still a normal number): a degree that
+    small still counts as firing, as MATLAB counts any positive strength. 80 in
+    float32 (``exp(-80)`` ~ 1.8e-35): closer to float32's smallest normal the last
+    bits of such a degree differ between two compiled programs (a ``prepare``d
+    system's sets against those sampled inside ``evaluate``), which a bound of 86
+    let through to the outputs."""
+    if jnp.finfo(dtype).bits <= 32:
+        return 80.0
     return float(math.floor(-math.log(float(jnp.finfo(dtype).tiny)))) - 1.0
 
 

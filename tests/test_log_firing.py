@@ -148,13 +148,14 @@ def test_gaussian_degrees_below_the_dtype_keep_their_logs():
 
 
 def test_the_exponent_bound_is_the_dtypes():
-    assert fj.membership.max_exponent(jnp.float32) == 86.0
+    assert fj.membership.max_exponent(jnp.float32) == 80.0
     assert fj.membership.max_exponent(jnp.float64) == 707.0
     with jax.enable_x64(True):  # exp(-450): cut to 0 by a float32 bound, not here
         d = fj.membership.gaussian(jnp.asarray(30.0, jnp.float64), 0.0, 1.0)
         assert float(d) == pytest.approx(math.exp(-450.0), rel=1e-12)
-    d = fj.membership.gaussian(jnp.asarray(13.0, jnp.float32), 0.0, 1.0)
-    assert float(d) == pytest.approx(math.exp(-84.5), rel=1e-5)
+    d = fj.membership.gaussian(jnp.asarray(12.0, jnp.float32), 0.0, 1.0)
+    assert float(d) == pytest.approx(math.exp(-72.0), rel=1e-5)
+    assert float(fj.membership.gaussian(jnp.asarray(13.0), 0.0, 1.0)) == 0.0  # 84.5
 
 
 @pytest.fixture(scope="module")

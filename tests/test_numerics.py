@@ -270,9 +270,9 @@ def test_a_tiny_firing_strength_still_decides_the_output():
         defuzzifier="weighted_average",
     )  # fmt: skip
     got, g = outputs_and_grads(s, s.init_params(), jnp.array([[8.0], [13.0], [20.0]]))
-    # e^-32 = 1.3e-14 and e^-84.5 = 2e-37 (a normal float32) fire; e^-200 is past
-    # float32's exponent bound (fj.membership.max_exponent, 86): exactly 0
-    np.testing.assert_array_equal(got[:, 0], [7.0, 7.0, 5.0])
+    # e^-32 = 1.3e-14 fires; e^-84.5 and e^-200 are past float32's exponent bound
+    # (fj.membership.max_exponent, 80): exactly 0
+    np.testing.assert_array_equal(got[:, 0], [7.0, 5.0, 5.0])
     assert np.isfinite(g).all()
     with jax.enable_x64(True):  # e^-200 fires in float64, as in MATLAB
         x64 = jnp.array([[20.0], [40.0]], jnp.float64)
