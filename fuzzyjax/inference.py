@@ -28,7 +28,8 @@ Large batches run in chunks (``CHUNK``, or ``CLOSED_CHUNK`` for the closed form)
 
 NaN inputs: a NaN input matches no term, not even a negated one, so rules that test it
 do not fire (with ``or``, its other clauses still can); where no rule fires the output
-is the default. The outputs are therefore never NaN.
+is the default. The outputs are therefore never NaN. Variables that lock their range
+are clipped to it (``Variable.lock_range``).
 """
 
 from __future__ import annotations
@@ -47,6 +48,7 @@ from . import operators as op
 from .norms import SNORMS, TNORMS
 from .saturate import saturated
 from .system import FuzzySystem, Params
+from .variable import locked_in_range
 
 # Rows per chunk for large batches: the (chunk, terms, grid) work stays in cache.
 CHUNK = 2048
@@ -73,17 +75,6 @@ def _check_input(system: FuzzySystem, x):
     if jnp.finfo(x.dtype).bits < 32:
         x = x.astype(jnp.float32)  # float16 / bfloat16: computed in float32
     return locked_in_range(system.inputs, x)
-
-
-def locked_in_range(variables, values):
-    """``values`` ``(..., len(variables))`` with those of the variables that lock
-    their range (``Variable.lock_range``) clipped to it; NaN stays NaN."""
-    locked = [i for i, v in enumerate(variables) if v.lock_range]
-    if not locked:
-        return values
-    lo = np.array([v.universe[0] if v.lock_range else -np.inf for v in variables])
-    hi = np.array([v.universe[1] if v.lock_range else np.inf for v in variables])
-    return jnp.clip(values, lo.astype(values.dtype), hi.astype(values.dtype))
 
 
 def check_universes(system: FuzzySystem, dtype) -> None:
@@ -201,9 +192,8 @@ def linear_activations(system: FuzzySystem):
     rule-by-rule columns where rules read outputs."""
     if system.is_chained:
         return firing.column_activations
-    return (
-        gathered.activations if system.n_rules >= gathered.LARGE else firing.activations
-    )
+    large = system.n_rules >= gathered.LARGE
+    return gathered.activations if large else firing.activations
 
 
 def _evaluate_rows(system, params, x, closed=True, previous=None, degrees=None):
@@ -212,11 +202,8 @@ def _evaluate_rows(system, params, x, closed=True, previous=None, degrees=None):
     keeps its valid previous value where none of its rules fired, and the result
     is ``(outputs, fired)`` (``fired``: whether a rule fired, per output).
     ``degrees``: ``Prepared.degrees``, the output sets already sampled."""
-    fire = (
-        log_firing.relative_activations
-        if log_firing.applies(system)
-        else linear_activations(system)
-    )
+    logs = log_firing.applies(system)
+    fire = log_firing.relative_activations if logs else linear_activations(system)
 
     def activations(params, x):
         return fire(system, params.inputs, params.rule_weights, x)
@@ -255,7 +242,6 @@ def _evaluate_rows(system, params, x, closed=True, previous=None, degrees=None):
             if system.lock_previous[o]:  # (the outputs after it read the kept one)
                 keep = ~fired[-1] & previous[1][:, o]
                 value = jnp.where(keep, previous[0][:, o], value)
-        # (the outputs after it, and the value kept, read the clipped one)
         outputs.append(locked_in_range(system.outputs[o : o + 1], value[:, None])[:, 0])
     if previous is not None:
         return jnp.stack(outputs, axis=-1), jnp.stack(fired, axis=-1)

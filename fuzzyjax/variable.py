@@ -18,6 +18,9 @@ import math
 from dataclasses import dataclass
 from functools import cached_property
 
+import jax.numpy as jnp
+import numpy as np
+
 from . import expression
 from .membership import FUNCTION, SHAPES, SUGENO_SHAPES
 
@@ -278,3 +281,13 @@ def unique_names(labels) -> tuple[str, ...]:
         taken.add(key)
         out.append(key)
     return tuple(out)
+
+
+def locked_in_range(variables, values):
+    """``values`` ``(..., len(variables))`` with those of the variables that lock
+    their range (``Variable.lock_range``) clipped to it; NaN stays NaN."""
+    if not any(v.lock_range for v in variables):
+        return values
+    lo = np.array([v.universe[0] if v.lock_range else -np.inf for v in variables])
+    hi = np.array([v.universe[1] if v.lock_range else np.inf for v in variables])
+    return jnp.clip(values, lo.astype(values.dtype), hi.astype(values.dtype))

@@ -8,6 +8,7 @@ import re
 import warnings
 from dataclasses import dataclass, field
 
+from ..membership import SHAPES
 from ._fis_format import key_name
 from .common import (
     FormatError,
@@ -59,6 +60,38 @@ class _Grammar:
         raise FormatError(
             self.source, max(self.end, 1), f"{reason}, but the file ends here"
         )
+
+    def parameters(self, params: list, mf, n_inputs: int, line: int, what: str):
+        """``params`` of a membership function ``mf`` (``_fis_format.MFs``), of the
+        count it takes; ``what`` names it (``"MF2 'good' of 'food': trimf"``)."""
+        expected = n_inputs + 1 if mf.order is None else len(mf.order)
+        if mf.shape == "discrete":  # fuzzylite's x y pairs
+            expected = max(2, len(params) + len(params) % 2)
+        elif len(params) > expected and not any(params[expected:]):
+            # Older MATLAB versions padded every parameter vector with zeros to the
+            # longest (a trimf beside a trapmf: [-10 0 10 0]); their functions read
+            # the leading parameters.
+            self.warn(
+                line,
+                f"{what} takes {expected} parameters; the {len(params) - expected} "
+                "trailing zeros (older MATLAB's padding) are ignored",
+            )
+            params = params[:expected]
+        if len(params) != expected:
+            spec = (
+                "x y pairs"
+                if mf.shape == "discrete"
+                else "one coefficient per input, then a constant"
+                if mf.order is None
+                else " ".join(SHAPES[mf.shape].parameters)
+                if mf.shape in SHAPES
+                else "c"
+            )
+            self.fail(
+                line,
+                f"{what} takes {expected} parameters ({spec}), got {len(params)}",
+            )
+        return params
 
     # ------------------------------------------------------------------ lexing
     def split(self) -> None:

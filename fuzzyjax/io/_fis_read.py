@@ -7,7 +7,6 @@ import math
 import re
 from dataclasses import replace
 
-from ..membership import SHAPES
 from ..rules import Rule
 from ..system import FuzzySystem, Params
 from ..variable import Term, Variable, unique_names
@@ -136,35 +135,9 @@ class _Reader(_Grammar):
                 "needs a membership function",
             )
         params = self.numbers(text, line, f"MF{k} {name!r}")
-        expected = n_inputs + 1 if mf.order is None else len(mf.order)
-        if mf.shape == "discrete":  # fuzzylite's x y pairs
-            expected = max(2, len(params) + len(params) % 2)
-        elif len(params) > expected and not any(params[expected:]):
-            # Older MATLAB versions padded every parameter vector with zeros to the
-            # longest (a trimf beside a trapmf: [-10 0 10 0]); their functions read
-            # the leading parameters.
-            self.warn(
-                line,
-                f"MF{k} {name!r} of {var!r}: {mf_type} takes {expected} parameters; "
-                f"the {len(params) - expected} trailing zeros (older MATLAB's "
-                "padding) are ignored",
-            )
-            params = params[:expected]
-        if len(params) != expected:
-            spec = (
-                "x y pairs"
-                if mf.shape == "discrete"
-                else "one coefficient per input, then a constant"
-                if mf.order is None
-                else " ".join(SHAPES[mf.shape].parameters)
-                if mf.shape in SHAPES
-                else "c"
-            )
-            self.fail(
-                line,
-                f"MF{k} {name!r} of {var!r}: {mf_type} takes {expected} parameters "
-                f"({spec}), got {len(params)}",
-            )
+        params = self.parameters(
+            params, mf, n_inputs, line, f"MF{k} {name!r} of {var!r}: {mf_type}"
+        )
         ours = params if mf.order is None else [params[i] for i in mf.order]
         try:
             return Term(name, mf.shape, tuple(ours))

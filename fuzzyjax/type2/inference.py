@@ -10,7 +10,8 @@ import jax.numpy as jnp
 
 from .. import defuzzify as dz
 from .. import firing, prepared
-from ..inference import _check_input, _chunked, locked_in_range
+from ..inference import _check_input, _chunked
+from ..variable import locked_in_range
 from .firing import _firing_rows, _grid, _output_bounds, sample_output_bounds
 from .reduction import _switch_points, _weights
 from .system import Type2OutputSets, Type2Params, Type2System, TypeReduced
