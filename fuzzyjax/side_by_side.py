@@ -68,6 +68,14 @@ def layout(system: FuzzySystem) -> tuple[tuple, dict, tuple, int]:
     return groups, column, negated, n
 
 
+def _parameters(system: FuzzySystem, inputs: dict, members) -> list:
+    """The parameter vectors of a group's ``(input, term)`` members, in order."""
+    return [
+        inputs[system.inputs[i].name][system.inputs[i].terms[k].name]
+        for i, k in members
+    ]
+
+
 def degrees(system: FuzzySystem, inputs: dict, x):
     """The side-by-side degrees, shape ``(B, width + 2)`` (``layout``).
 
@@ -81,10 +89,7 @@ def degrees(system: FuzzySystem, inputs: dict, x):
     parts = []
     for shape, members in groups:
         where = np.array([i for i, _ in members])
-        blocks = [
-            inputs[system.inputs[i].name][system.inputs[i].terms[k].name]
-            for i, k in members
-        ]
+        blocks = _parameters(system, inputs, members)
         if shape == FUNCTION:
             t = system.inputs[members[0][0]].terms[members[0][1]]
             v = clean[:, where]
@@ -151,13 +156,7 @@ def gaussian_logs(system: FuzzySystem, inputs: dict, x):
         if shape != "gaussian":
             continue
         where = np.array([i for i, _ in members])
-        p = jnp.stack(
-            [
-                inputs[system.inputs[i].name][system.inputs[i].terms[k].name]
-                for i, k in members
-            ],
-            axis=-1,
-        )
+        p = jnp.stack(_parameters(system, inputs, members), axis=-1)
         mean, sigma = p[0], jnp.abs(p[1])
         v = x[:, where]
         missing = jnp.isnan(v)

@@ -97,17 +97,19 @@ class LogFiringWriter:
         rules test unnegated, wider than ``min_width``: their logs are taken exactly
         (``side_by_side.gaussian_logs``), within ``reach`` (``LOG_REACH`` sigmas)."""
         s, tables = self.s, self.s.tables
+        tested = (tables.antecedent >= 0) & ~tables.negated & ~tables.is_or[:, None]
+        rules, inputs = np.nonzero(tested)
+        pairs = set(zip(inputs, tables.antecedent[rules, inputs], strict=True))
         found = {}
-        for r in np.flatnonzero(~tables.is_or):
-            for i, k in enumerate(tables.antecedent[r]):
-                t = s.inputs[i].terms[k] if k >= 0 else None
-                if t is None or t.shape != "gaussian" or tables.negated[r, i]:
-                    continue
-                mean, sigma = values(self.p.inputs[s.inputs[i].name], self.t.np)[t.name]
-                sigma = abs(sigma)
-                if sigma > min_width(np.zeros((), self.t.np)):
-                    reach = self.t.value(LOG_REACH) * sigma
-                    found[int(i), int(k)] = (mean, reach, sigma)
+        for i, k in sorted(pairs):
+            v = s.inputs[i]
+            if v.terms[k].shape != "gaussian":
+                continue
+            mean, sigma = values(self.p.inputs[v.name], self.t.np)[v.terms[k].name]
+            sigma = abs(sigma)
+            if sigma > min_width(np.zeros((), self.t.np)):
+                reach = self.t.value(LOG_REACH) * sigma
+                found[int(i), int(k)] = (mean, reach, sigma)
         return found
 
     def relative_lines(self, o: int) -> list[str]:
