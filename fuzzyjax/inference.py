@@ -70,6 +70,8 @@ def _check_input(system: FuzzySystem, x):
             f"x must have shape (..., {n}) with x[..., i] = "
             f"{', '.join(system.input_names)}; got shape {x.shape}"
         )
+    if jnp.issubdtype(x.dtype, jnp.complexfloating):
+        raise ValueError(f"x must be real, got {x.dtype} (take .real or abs first)")
     if not jnp.issubdtype(x.dtype, jnp.floating):
         x = x.astype(jnp.result_type(float))
     if jnp.finfo(x.dtype).bits < 32:

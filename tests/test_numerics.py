@@ -214,6 +214,16 @@ def test_half_precision_inputs_are_computed_in_float32(dtype):
     assert float(y[2, 0]) == pytest.approx(2e5 / 3, rel=5e-3) and y[2, 0] > 65504
 
 
+def test_complex_inputs_are_refused_not_truncated():
+    # (a cast would drop the imaginary part without a word)
+    system = mamdani((0.0, 10.0))
+    x = jnp.array([[1.0 + 2.0j]], jnp.complex64)
+    with pytest.raises(ValueError, match="x must be real, got complex64"):
+        fj.evaluate(system, system.init_params(), x)
+    y = fj.evaluate(system, system.init_params(), jnp.array([[1]], jnp.int32))
+    assert y.dtype == jnp.float32 and np.isfinite(y).all()
+
+
 # ------------------------------------------------------------------ defect 6
 
 

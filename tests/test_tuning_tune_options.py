@@ -125,3 +125,32 @@ def test_settings_are_kept_in_the_checkpoint_and_checked_on_resume(tmp_path):
     with pytest.raises(checkpoint.CheckpointError, match="another run"):
         tuning.tune(space(), cost, **{**options, "settings": {"label": "b"}},
                     resume=True)  # fmt: skip
+
+
+def test_bad_keys_costs_and_checkpoint_paths_are_refused_before_any_work(tmp_path):
+    options = {k: v for k, v in OPTIONS.items() if k != "key"}
+    for key in ("abc", 1.5, jax.random.split(jax.random.key(0), 2), True):
+        with pytest.raises(TypeError, match="key must be one JAX PRNG key"):
+            tuning.tune(space(), cost, key=key, **options)
+    legacy = tuning.tune(space(), cost, key=jax.random.PRNGKey(0), **options)
+    assert legacy.cost == tuning.tune(space(), cost, key=0, **options).cost
+
+    for bad, got in (
+        (lambda x: x - TARGET, r"shape \(3,\)"),
+        (lambda x: x[0] > 1, "bool"),
+    ):
+        with pytest.raises(
+            ValueError, match=f"cost must return one real number.*{got}"
+        ):
+            tuning.tune(space(), bad, **OPTIONS)
+    with pytest.raises(ValueError, match="validation must return one real number"):
+        tuning.tune(space(), cost, **OPTIONS, validation=lambda x: x)
+
+    folder = tmp_path / "runs"
+    folder.mkdir()
+    with pytest.raises(IsADirectoryError, match="is a directory"):
+        tuning.tune(space(), cost, **OPTIONS, checkpoint=folder)
+    with pytest.raises(FileNotFoundError, match="no folder"):
+        tuning.tune(space(), cost, **OPTIONS, checkpoint=tmp_path / "no" / "c.npz")
+    assert [p.name for p in tmp_path.iterdir()] == ["runs"]
+    assert list(folder.iterdir()) == []

@@ -31,6 +31,18 @@ class CheckpointError(Exception):
     """A checkpoint that is missing, corrupt or from another configuration."""
 
 
+def check_path(path) -> None:
+    """Refuse, before any work, a checkpoint path that ``save`` cannot write: a
+    directory, or a file in a folder that does not exist (``None``: no checkpoint)."""
+    if path is None:
+        return
+    path = Path(path)
+    if path.is_dir():
+        raise IsADirectoryError(f"checkpoint {path} is a directory; name a .npz file")
+    if not path.parent.is_dir():
+        raise FileNotFoundError(f"checkpoint {path}: no folder {path.parent}")
+
+
 def save(path, arrays: dict, header: dict) -> None:
     """Write ``arrays`` (name -> array) and ``header`` (JSON-able) atomically.
 

@@ -30,6 +30,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from . import checkpoint as ckpt
 from . import pso as pso_
 from . import sharding as sharding_
 from . import strategy as strategy_
@@ -83,7 +84,35 @@ def as_key(key):
     """A JAX PRNG key from a key or an integer seed."""
     if isinstance(key, (int, np.integer)) and not isinstance(key, bool):
         return jax.random.key(int(key))
+    dtype = getattr(key, "dtype", None)
+    typed = dtype is not None and jnp.issubdtype(dtype, jax.dtypes.prng_key)
+    raw = dtype == jnp.uint32 and jnp.shape(key) == (2,)  # a legacy PRNGKey
+    if not (typed and jnp.ndim(key) == 0) and not raw:
+        shown = (
+            type(key).__name__ if dtype is None else f"{dtype}{list(jnp.shape(key))}"
+        )
+        raise TypeError(
+            f"key must be one JAX PRNG key (jax.random.key) or an integer seed, "
+            f"got {shown}"
+        )
     return key
+
+
+def _check_scalar(name: str, problem: SpaceCost, space: SearchSpace) -> None:
+    """Refuse a cost that does not return one number per parameter set."""
+    # (jit_cost's own trace, which its first call then reuses)
+    z = jax.ShapeDtypeStruct(space.lower.shape, space.lower.dtype)
+    out = jit_cost.eval_shape(problem, z)
+    if not isinstance(out, jax.ShapeDtypeStruct):
+        raise ValueError(
+            f"{name} must return one real number, got a {type(out).__name__}"
+        )
+    real = jnp.issubdtype(out.dtype, jnp.floating) or jnp.issubdtype(
+        out.dtype, jnp.integer
+    )
+    if out.shape != () or not real:
+        got = f"shape {out.shape}" if out.shape != () else f"dtype {out.dtype}"
+        raise ValueError(f"{name} must return one real number, got {got}")
 
 
 def _fingerprint(space: SearchSpace) -> str:
@@ -224,6 +253,10 @@ def tune(
     ga_key = jax.random.fold_in(key, 1) if ga_key is None else as_key(ga_key)
     dtype = space.lower.dtype
     problem = SpaceCost(space, cost, False)
+    _check_scalar("cost", problem, space)
+    if validation is not None:
+        _check_scalar("validation", SpaceCost(space, validation, False), space)
+    ckpt.check_path(checkpoint)
     initial_name, initial, initial_cost = initial, None, None
     if initial_name is not None:
         initial = jnp.asarray(space.point(initial_name), dtype)

@@ -52,6 +52,7 @@ from . import _c_names
 from ._c_emit import Writer
 from ._c_outputs import sample_output_sets
 from ._c_terms import CType
+from .common import write_text
 
 # What this exporter knows; anything else is refused.
 KNOWN = {
@@ -290,10 +291,12 @@ def save_c(
     else:
         folder = path
     code = dumps_c(system, params, name=name, dtype=dtype, units=units)
+    if folder.exists() and not folder.is_dir():
+        raise NotADirectoryError(f"cannot write into {folder}: it is a file")
     folder.mkdir(parents=True, exist_ok=True)
     header, source = folder / f"{code.name}.h", folder / f"{code.name}.c"
-    header.write_text(code.header)
-    source.write_text(code.source)
+    write_text(header, code.header)
+    write_text(source, code.source)
     return header, source
 
 

@@ -201,9 +201,16 @@ def write_text(path, text: str) -> None:
             "is not a Unicode character (a lone surrogate) and cannot be encoded"
         ) from None
     p = Path(path)
+    if p.is_dir():
+        raise IsADirectoryError(f"cannot write {p}: it is a directory; name a file")
+    if not p.parent.is_dir():
+        raise FileNotFoundError(f"cannot write {p}: no folder {p.parent}")
     tmp = p.with_name(p.name + ".tmp")
-    tmp.write_bytes(data)
-    tmp.replace(p)
+    try:
+        tmp.write_bytes(data)
+        tmp.replace(p)
+    finally:
+        tmp.unlink(missing_ok=True)
 
 
 # On a universe of one sign, MATLAB's som / lom (smallest / largest absolute value)
