@@ -107,15 +107,19 @@ def fuzzify(system: FuzzySystem, params: Params, x):
     """Degrees of each input in each of its terms.
 
     Args:
-        x: crisp inputs, shape ``(B, n_inputs)``.
+        x: crisp inputs, shape ``(..., n_inputs)``.
 
     Returns:
-        A tuple with one array per input, shape ``(B, n_terms)``, in term order.
+        A tuple with one array per input, shape ``(..., n_terms)``, in term order.
     """
+    system.check_params(params)
+    x = _check_input(system, x)
+    rows = x.reshape(-1, x.shape[-1])
     result = []
     for i, v in enumerate(system.inputs):
-        degrees, order = firing.sanitised_degrees(v, params.inputs[v.name], x[:, i])
-        result.append(degrees[:, np.argsort(order)])
+        degrees, order = firing.sanitised_degrees(v, params.inputs[v.name], rows[:, i])
+        degrees = degrees[:, np.argsort(order)]
+        result.append(degrees.reshape(*x.shape[:-1], len(v.terms)))
     return tuple(result)
 
 

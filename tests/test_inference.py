@@ -334,6 +334,18 @@ def test_paper_controller_firing_strengths_by_hand():
     want[10] = min(1 - sd, za)  # MD, ZA
     want[11] = min(1 - sd, 1 - za)  # MD, PA
     np.testing.assert_allclose(s, want, rtol=1e-5, atol=1e-7)
+    # fuzzify takes the same inputs, of any batch shape, and gives those degrees
+    e_d, e_theta = (np.asarray(d) for d in fj.fuzzify(system, params, [14.0, 25.0]))
+    np.testing.assert_allclose(e_d[1:3], [sd, 1 - sd], rtol=1e-5)
+    np.testing.assert_allclose(e_theta[2:4], [za, 1 - za], rtol=1e-5)
+    x = jnp.asarray(np.random.default_rng(0).uniform(-50, 150, (2, 3, 2)))
+    batched = fj.fuzzify(system, params, x)
+    flat = fj.fuzzify(system, params, x.reshape(6, 2))
+    for b, f, v in zip(batched, flat, system.inputs, strict=True):
+        assert b.shape == (2, 3, len(v.terms))
+        np.testing.assert_array_equal(np.asarray(b).reshape(6, -1), f)
+    with pytest.raises(ValueError, match=r"x must have shape \(\.\.\., 2\)"):
+        fj.fuzzify(system, params, jnp.zeros((4, 3)))
 
 
 def test_aggregated_output_defuzzifies_to_evaluate():
