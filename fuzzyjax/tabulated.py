@@ -67,7 +67,12 @@ def _plan(system: FuzzySystem, o: int):
     clause columns into the stacked tables and whether each is an OR."""
     consequent = system.tables.consequent[:, o]
     rules = np.flatnonzero(consequent >= 0)
+    # The concluded terms, those with closed-form tables (tents) first.
     terms = tuple(int(k) for k in np.unique(consequent[rules]))
+    var = system.outputs[o]
+    terms = tuple(
+        sorted(terms, key=lambda k: var.terms[k].shape not in envelope.SHAPES)
+    )
     position = {k: p for p, k in enumerate(terms)}
     width = table.layout(system)[3] + 2
     clauses = (system.tables.antecedent[rules] >= 0).sum(1)
@@ -115,16 +120,22 @@ def _tabulate(system, grid, block, var, terms, sampled, z, d):
     arrays ``(len(terms) * N, rows)``."""
     tents = [p for p, k in enumerate(terms) if var.terms[k].shape in envelope.SHAPES]
     rest = [p for p in range(len(terms)) if p not in tents]
-    F, U = [None] * len(terms), [None] * len(terms)
-    for p in tents:
-        t = var.terms[terms[p]]
-        rise, fall = envelope.flanks(grid, t.shape, block[t.name])
-        s0, s1 = series.grid_sums(grid, envelope.tent(system, rise, fall, d))
-        F[p], U[p] = s0, s1 + (grid.ref - grid.z0) * s0
+    assert tents + rest == list(range(len(terms)))  # (``_plan``'s order)
+    F, U = [], []
+    if tents:
+        # Every tent at once: its flanks stacked on a leading axis, ``(T, N, rows)``.
+        edges = []
+        for p in tents:
+            t = var.terms[terms[p]]
+            edges.append(envelope.flanks(grid, t.shape, block[t.name]))
+        rise, fall = jax.tree.map(lambda *e: jnp.stack(e)[:, None, None], *edges)
+        s0, s1 = series.grid_sums(grid, envelope.tent(system, rise, fall, d[None]))
+        F.append(s0.reshape(-1, d.shape[-1]))
+        U.append((s1 + (grid.ref - grid.z0) * s0).reshape(-1, d.shape[-1]))
     if rest:
         f, u = _on_grid(jnp.take(sampled, np.array(rest), axis=0), z, grid.z0, d)
-        for j, p in enumerate(rest):
-            F[p], U[p] = f[j], u[j]
+        F.append(f.reshape(-1, d.shape[-1]))
+        U.append(u.reshape(-1, d.shape[-1]))
     return jnp.concatenate(F), jnp.concatenate(U)
 
 
