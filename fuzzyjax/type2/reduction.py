@@ -121,8 +121,11 @@ def _exhaustive_switch_points(lower, upper, z):
     order = np.arange(m)[:, None] < np.arange(m + 1)[None, :]
     p0, p1 = jnp.matmul(sums, order.astype(gap.dtype), precision=exact)
     r0, r1 = jnp.matmul(sums, (~order).astype(gap.dtype), precision=exact)
-    den0 = jnp.sum(lower, axis=-1, keepdims=True)
-    num0 = jnp.sum(z * lower, axis=-1, keepdims=True)
+    # Each set's total and first moment: one product with [1, z] (the sum of z * lower,
+    # fused by XLA with the consumers that broadcast it, took 40 % of the tuner's step).
+    moments = jnp.stack([jnp.ones_like(z), z], -1)  # (..., G, 2)
+    totals = jnp.matmul(lower[..., None, :], moments, precision=exact)[..., 0, :]
+    den0, num0 = totals[..., :1], totals[..., 1:]
     t = np.arange(n)
     before_t = (t[:, None] < t[None, :]).astype(gap.dtype)  # sample i before s
 
