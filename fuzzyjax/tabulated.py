@@ -67,7 +67,8 @@ def _plan(system: FuzzySystem, o: int):
     clause columns into the stacked tables and whether each is an OR."""
     consequent = system.tables.consequent[:, o]
     rules = np.flatnonzero(consequent >= 0)
-    # The concluded terms, those with closed-form tables (tents) first.
+    # The concluded terms, those with closed-form tables (tents) first: ``_tabulate``
+    # builds all of theirs in one computation.
     terms = tuple(int(k) for k in np.unique(consequent[rules]))
     var = system.outputs[o]
     terms = tuple(
@@ -120,7 +121,7 @@ def _tabulate(system, grid, block, var, terms, sampled, z, d):
     arrays ``(len(terms) * N, rows)``."""
     tents = [p for p, k in enumerate(terms) if var.terms[k].shape in envelope.SHAPES]
     rest = [p for p in range(len(terms)) if p not in tents]
-    assert tents + rest == list(range(len(terms)))  # (``_plan``'s order)
+    assert tents + rest == list(range(len(terms)))  # (``_plan``: tents first)
     F, U = [], []
     if tents:
         # Every tent at once: its flanks stacked on a leading axis, ``(T, N, rows)``.

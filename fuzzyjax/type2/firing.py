@@ -33,7 +33,7 @@ def _firing_rows(system: Type2System, params: Type2Params, x):
         used = tables.antecedent[:, i] >= 0
         index = np.maximum(tables.antecedent[:, i], 0)
         negated = tables.negated[:, i]
-        lo, hi = lo[:, index], hi[:, index]
+        lo, hi = _columns(lo, index), _columns(hi, index)
         clause_lo = jnp.where(negated, 1.0 - hi, lo)
         clause_hi = jnp.where(negated, 1.0 - lo, hi)
         clause_lo = jnp.where(missing, 0.0, clause_lo)
@@ -54,6 +54,12 @@ def _firing_rows(system: Type2System, params: Type2Params, x):
     lower = jnp.where(tables.is_or, lo_or, lo_and) * weights
     upper = jnp.where(tables.is_or, hi_or, hi_and) * weights
     return lower, upper
+
+
+def _columns(a, index: np.ndarray):
+    """``a[:, index]`` for a static ``index``, as slices joined: XLA's gather by a
+    constant index ran slower under the tuner's nested ``vmap``."""
+    return jnp.concatenate([a[:, k : k + 1] for k in index], axis=1)
 
 
 def _item_activations(system: FuzzySystem, strength, o: int):
