@@ -59,6 +59,8 @@ def _firing_rows(system: Type2System, params: Type2Params, x):
 def _columns(a, index: np.ndarray):
     """``a[:, index]`` for a static ``index``, as slices joined: XLA's gather by a
     constant index ran slower under the tuner's nested ``vmap``."""
+    if not len(index):  # (a system without rules)
+        return a[:, :0]
     return jnp.concatenate([a[:, k : k + 1] for k in index], axis=1)
 
 
