@@ -8,9 +8,9 @@ gradients are finite too, and a NaN row contributes exactly zero to them.
 
 Dtypes: the computation runs in the input's dtype when it is float32 or float64, and
 in float32 for float16, bfloat16 and integer inputs, whose outputs are float32 (a
-half-precision output grid would overflow above 65504). Each output universe must be
-representable in that dtype (finite, ``lo < hi`` after rounding), or ``evaluate``
-raises a ``ValueError`` naming the output.
+half-precision output grid would overflow above 65504); complex inputs are refused.
+Each output universe must be representable in that dtype (finite, ``lo < hi`` after
+rounding), or ``evaluate`` raises a ``ValueError`` naming the output.
 
 Mamdani outputs on the grid (``grid``: ``resolution`` samples of the output's universe,
 in the evaluation dtype) lie within the samples' range, hence inside the universe;
@@ -52,10 +52,9 @@ from .variable import locked_in_range
 
 # Rows per chunk for large batches: the (chunk, terms, grid) work stays in cache.
 CHUNK = 2048
-# Rows per chunk where every output takes the closed form (no grid): on the CPU the
-# same work ran half as fast in a loop's steps as in one call, which XLA spreads over
-# the cores (1.2e7 against 7.6e6 rows/s at 10^6 rows on 2 cores). The grid pass that
-# the closed form falls back on runs in chunks of CHUNK inside it.
+# Rows per chunk where every output takes the closed form (no grid): in a loop's steps
+# it ran half as fast as in one call spread over the cores (7.6e6 against 1.2e7 rows/s
+# at 10^6 rows on 2 cores). Its grid fallback runs in chunks of CHUNK inside it.
 CLOSED_CHUNK = 2**20
 # Batches from this many rows take the closed-form centroid where it applies: fewer
 # flops per row, a longer compile, and on a few rows no faster than the grid pass.
@@ -103,24 +102,18 @@ def check_universes(system: FuzzySystem, dtype) -> None:
             )
 
 
+@jax.jit
 def fuzzify(system: FuzzySystem, params: Params, x):
-    """Degrees of each input in each of its terms.
-
-    Args:
-        x: crisp inputs, shape ``(..., n_inputs)``.
-
-    Returns:
-        A tuple with one array per input, shape ``(..., n_terms)``, in term order.
-    """
+    """Degrees of each input in each of its terms at inputs ``x[..., n_inputs]``: a
+    tuple with one array per input, shape ``(..., n_terms)``, in term order."""
     system.check_params(params)
     x = _check_input(system, x)
     rows = x.reshape(-1, x.shape[-1])
-    result = []
+    out = []
     for i, v in enumerate(system.inputs):
-        degrees, order = firing.sanitised_degrees(v, params.inputs[v.name], rows[:, i])
-        degrees = degrees[:, np.argsort(order)]
-        result.append(degrees.reshape(*x.shape[:-1], len(v.terms)))
-    return tuple(result)
+        d, order = firing.sanitised_degrees(v, params.inputs[v.name], rows[:, i])
+        out.append(d[:, np.argsort(order)].reshape(*x.shape[:-1], len(v.terms)))
+    return tuple(out)
 
 
 _output_grid = prepared.output_points
