@@ -22,6 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
+from fuzzyjax.io.common import writable
+
 HEADER = "__header__"
 FORMAT = "fuzzyjax-tuning-checkpoint"
 VERSION = 1
@@ -34,13 +36,8 @@ class CheckpointError(Exception):
 def check_path(path) -> None:
     """Refuse, before any work, a checkpoint path that ``save`` cannot write: a
     directory, or a file in a folder that does not exist (``None``: no checkpoint)."""
-    if path is None:
-        return
-    path = Path(path)
-    if path.is_dir():
-        raise IsADirectoryError(f"checkpoint {path} is a directory; name a .npz file")
-    if not path.parent.is_dir():
-        raise FileNotFoundError(f"checkpoint {path}: no folder {path.parent}")
+    if path is not None:
+        writable(path, "a .npz file")
 
 
 def save(path, arrays: dict, header: dict) -> None:

@@ -191,6 +191,17 @@ def text_of(text, source: str) -> str:
     return text[1:] if text.startswith("\ufeff") else text
 
 
+def writable(path, kind: str = "a file") -> Path:
+    """``path`` as a ``Path``, refused where no file can be written there: a
+    directory, or a name in a folder that does not exist (``kind``: what to name)."""
+    p = Path(path)
+    if p.is_dir():
+        raise IsADirectoryError(f"cannot write {p}: it is a directory; name {kind}")
+    if not p.parent.is_dir():
+        raise FileNotFoundError(f"cannot write {p}: no folder {p.parent}")
+    return p
+
+
 def write_text(path, text: str) -> None:
     """Write ``text`` to ``path`` (UTF-8, ``\\n`` line ends), whole or not at all."""
     try:
@@ -200,11 +211,7 @@ def write_text(path, text: str) -> None:
             f"cannot write {Path(path).name}: the text holds {text[e.start]!r}, which "
             "is not a Unicode character (a lone surrogate) and cannot be encoded"
         ) from None
-    p = Path(path)
-    if p.is_dir():
-        raise IsADirectoryError(f"cannot write {p}: it is a directory; name a file")
-    if not p.parent.is_dir():
-        raise FileNotFoundError(f"cannot write {p}: no folder {p.parent}")
+    p = writable(path)
     tmp = p.with_name(p.name + ".tmp")
     try:
         tmp.write_bytes(data)
