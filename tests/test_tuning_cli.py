@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import fuzzyjax as fj
+from tuning import rulebase
 from tuning.paper import command as cli
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -119,6 +120,10 @@ def test_outputs(small_run):
     assert params.inputs["e_d"]["SD"][1] == pytest.approx(vector[5], rel=1e-5)
     system, params = fj.io.load_fis(out / "reduced.fis")
     assert len(system.rules) == best["ga"]["rules_after"]
+    # The cells the reduced rule base leaves without a rule, in best.json and words.
+    holes = rulebase.holes(system, params)
+    assert best["ga"]["holes"] == rulebase.holes_record(holes)
+    assert f"{rulebase.format_holes(holes)}." in summary
 
 
 def test_kill_and_resume_equals_uninterrupted(small_run, tmp_path):

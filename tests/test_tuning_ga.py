@@ -140,6 +140,71 @@ def test_reduced_system_agrees_where_removed_rules_do_not_fire():
     assert np.abs(out_reduced[vld] - full[vld]).max() > 1.0
 
 
+def test_holes_are_the_cells_a_reduced_rule_base_leaves_without_a_rule():
+    assert rulebase.holes(SYSTEM, PARAMS) == ()
+    # Random reductions of the paper's strong partitions: at a cell's core only that
+    # cell's rule fires, so the holes are exactly the cells whose rule concludes
+    # nothing on an output (the chromosome's table).
+    rng = np.random.default_rng(3)
+    for _ in range(4):
+        bits = np.asarray(PAPER_BITS).copy()
+        bits[rng.random(bits.size) < 0.15] = False
+        reduced, rparams = CANDS.reduced_system(bits, PARAMS)
+        table = np.asarray(CANDS.table(jnp.asarray(bits), PARAMS))
+        want = [
+            (
+                tuple(zip(SYSTEM.input_names, a, strict=True)),
+                tuple(
+                    n for n, k in zip(SYSTEM.output_names, row, strict=True) if k < 0
+                ),
+            )
+            for a, row in zip(CANDS.antecedents, table, strict=True)
+            if (row < 0).any()
+        ]
+        found = rulebase.holes(reduced, rparams)
+        assert [tuple(h) for h in found] == want and want
+        # there, each output named takes its default value
+        centres = {
+            v.name: dict(
+                zip(
+                    v.term_names,
+                    np.asarray(rulebase.term_centres(v, PARAMS.inputs[v.name])),
+                    strict=True,
+                )
+            )
+            for v in SYSTEM.inputs
+        }
+        x = jnp.asarray([[centres[v][t] for v, t in h.terms] for h in found])
+        y = np.asarray(fj.evaluate(reduced, rparams, x))
+        defaults = reduced.default_values()
+        for h, row in zip(found, y, strict=True):
+            for o, name in enumerate(SYSTEM.output_names):
+                if name in h.outputs:
+                    assert row[o] == np.float32(defaults[o])
+    text = rulebase.format_holes(found)
+    assert text.count("if e_d is") == len(found)
+    assert rulebase.holes_record(found)[0]["inputs"] == dict(found[0].terms)
+
+
+def _one_input(shape, lo, hi):
+    x = fj.Variable(
+        "x", (0.0, 1.0), (fj.Term("lo", shape, lo), fj.Term("hi", shape, hi))
+    )
+    y = fj.Variable("y", (0.0, 1.0), (fj.Term("a", "triangle", (0.0, 0.5, 1.0)),))
+    return fj.FuzzySystem((x,), (y,), ("if x is lo then y is a",))
+
+
+def test_holes_only_where_no_neighbour_fires():
+    # Gaussian sets overlap everywhere: the missing rule leaves no hole.
+    system = _one_input("gaussian", (0.0, 0.3), (1.0, 0.3))
+    assert rulebase.holes(system, system.init_params()) == ()
+    # Triangles that meet at 0.5: at the core of "hi" only its own rule could fire.
+    system = _one_input("triangle", (-1.0, 0.0, 1.0), (0.0, 1.0, 2.0))
+    assert rulebase.holes(system, system.init_params()) == (
+        rulebase.Hole((("x", "hi"),), ("y",)),
+    )
+
+
 def test_candidates_refuse_what_they_cannot_reproduce():
     from dataclasses import replace
 

@@ -223,6 +223,7 @@ def test_ga_stage_keeps_the_best_rule_base():
     assert ga.system.n_rules == int(np.sum(np.any(ga.chromosome.reshape(9, 3), 1)))
     assert ga.cost == pytest.approx(ga.fitness - 1e-4 * ga.system.n_rules, abs=1e-5)
     assert [r[0] for r in result.history].count("ga") == 4
+    assert ga.holes == tuning.rulebase.holes(ga.system, ga.params)
 
 
 @pytest.mark.parametrize(

@@ -33,6 +33,8 @@ class RuleResult(NamedTuple):
         params: its parameters.
         seed_fitness: the penalised cost of the starting rule base (``None`` when
             the system's rules are not candidate rules).
+        holes: the cells of the input term grid where the reduced rule base fires
+            no rule for some output (``rulebase.holes``).
     """
 
     chromosome: Any
@@ -41,6 +43,7 @@ class RuleResult(NamedTuple):
     system: Any
     params: Any
     seed_fitness: float | None
+    holes: tuple = ()
 
 
 @dataclass(frozen=True)
@@ -151,4 +154,5 @@ class RuleSearch:
             system,
             reduced,
             None if seed is None else float(score(fitness, jnp.asarray(seed))),
+            rulebase.holes(system, reduced),
         )

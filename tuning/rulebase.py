@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass, replace
+from typing import NamedTuple
 
 import jax.numpy as jnp
 import numpy as np
@@ -268,6 +269,97 @@ def candidates(system: fj.FuzzySystem) -> RuleCandidates:
                 rules.append(fj.Rule(antecedent, ((v.name, t),)))
     candidate = replace(system, rules=tuple(rules), name=f"{system.name}_candidates")
     return RuleCandidates(system, antecedents, candidate)
+
+
+class Hole(NamedTuple):
+    """A cell of the input term grid where no rule fires for some outputs.
+
+    Attributes:
+        terms: ``(input, term)`` for every input (the cell).
+        outputs: the outputs that no rule concludes there (each takes its default
+            value, ``FuzzySystem.default_values``).
+    """
+
+    terms: tuple[tuple[str, str], ...]
+    outputs: tuple[str, ...]
+
+
+# Cells of the input term grid that ``holes`` checks at the most.
+MAX_CELLS = 100_000
+
+
+def holes(system: fj.FuzzySystem, params: fj.Params) -> tuple[Hole, ...]:
+    """The cells of the input term grid at whose core no rule fires for an output.
+
+    A cell is one term per input (a candidate rule's antecedent); its core puts
+    every input at the centre of its term (``term_centres``). Where no rule that
+    concludes an output fires, that output is its default: a reduced rule base
+    with such a hole can track the paths it was selected on and fail once the
+    plant leaves them (noise, another path). Only the cores are checked; a rule
+    base complete there may still leave gaps between them where its sets do not
+    overlap.
+
+    Args:
+        system: any ``fuzzyjax.FuzzySystem``.
+        params: its parameters.
+
+    Returns:
+        The holes in the order of the cells (the first input's terms slowest).
+
+    Raises:
+        ValueError: when the grid has more than ``MAX_CELLS`` cells.
+    """
+    counts = [len(v.terms) for v in system.inputs]
+    cells = int(np.prod(counts))
+    if cells > MAX_CELLS:
+        raise ValueError(
+            f"the input term grid of {system.name!r} has {cells} cells; holes checks "
+            f"at most {MAX_CELLS}"
+        )
+    index = np.array(list(itertools.product(*map(range, counts))), np.int64)
+    centres = [
+        np.asarray(term_centres(v, params.inputs[v.name])) for v in system.inputs
+    ]
+    x = np.stack([c[index[:, i]] for i, c in enumerate(centres)], axis=-1)
+    dtype = jnp.asarray(params.rule_weights).dtype
+    strengths = np.asarray(fj.firing_strengths(system, params, jnp.asarray(x, dtype)))
+    fired = np.zeros((cells, len(system.outputs)), bool)
+    for o, v in enumerate(system.outputs):
+        concluding = [
+            r
+            for r, rule in enumerate(system.rules)
+            if any(var == v.name for var, _ in rule.consequent)
+        ]
+        fired[:, o] = (strengths[:, concluding] > 0).any(axis=-1)
+    return tuple(
+        Hole(
+            tuple(
+                (v.name, v.terms[k].name)
+                for v, k in zip(system.inputs, cell, strict=True)
+            ),
+            tuple(v.name for v, ok in zip(system.outputs, row, strict=True) if not ok),
+        )
+        for cell, row in zip(index, fired, strict=True)
+        if not row.all()
+    )
+
+
+def holes_record(found) -> list[dict]:
+    """``holes``' result for a JSON record: ``{"inputs": {input: term}, "outputs":
+    [...]}`` per hole."""
+    return [{"inputs": dict(t), "outputs": list(o)} for t, o in found]
+
+
+def format_holes(found) -> str:
+    """``holes``' result in words, for reports."""
+    if not found:
+        return "every cell of the input term grid fires a rule for every output"
+    return "; ".join(
+        "if "
+        + " and ".join(f"{v} is {t}" for v, t in terms)
+        + f" ({', '.join(outputs)})"
+        for terms, outputs in found
+    )
 
 
 def format_rules(system: fj.FuzzySystem) -> str:

@@ -41,8 +41,11 @@ def write_best(out: Path, result, extra: dict) -> dict:
         **extra,
     }
     if result.ga is not None:
+        from . import rulebase
+
         record["ga_rules"] = int(result.ga.system.n_rules)
         record["ga_cost"] = _number(result.ga.cost)
+        record["ga_holes"] = rulebase.holes_record(result.ga.holes)
     (out / "best.json").write_text(json.dumps(record, indent=2) + "\n")
     return record
 
@@ -125,8 +128,13 @@ def write_summary(out: Path, title: str, rows, result, notes, settings) -> None:
         _refinement_line(result.refinement),
     ]
     if result.ga is not None:
+        from . import rulebase
+
         lines.append(
-            f"GA: {result.ga.system.n_rules} rules kept, cost {fmt(result.ga.cost)}."
+            f"GA: {result.ga.system.n_rules} rules kept, cost {fmt(result.ga.cost)}. "
+            "Cells of the input term grid with no rule (at each cell's core; there "
+            f"the outputs named take their defaults): "
+            f"{rulebase.format_holes(result.ga.holes)}."
         )
     lines += ["", "Settings: " + ", ".join(f"{k}={v}" for k, v in settings.items())]
     lines += [f"- {n}" for n in notes]

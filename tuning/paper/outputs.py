@@ -252,6 +252,7 @@ def write_outputs(run, space, x_tuned, tuned_cost, pso_cost, rows, ga_res):
         fj.io.save_fll(reduced, reduced_params, out / "reduced.fll")
         before = int(cands.num_active(jnp.asarray(seed)))
         after = len(reduced.rules)
+        found = rulebase.holes(reduced, reduced_params)
         record["ga"] = {
             "rules_before": before,
             "rules_after": after,
@@ -260,6 +261,7 @@ def write_outputs(run, space, x_tuned, tuned_cost, pso_cost, rows, ga_res):
             "cost_after": float(ga_plain[1].mean()),
             "rules": [str(r) for r in reduced.rules],
             "chromosome": [int(b) for b in np.asarray(chromosome)],
+            "holes": rulebase.holes_record(found),
         }
         ga_lines = [
             "## GA rule-base reduction (Section 3.2)",
@@ -271,6 +273,9 @@ def write_outputs(run, space, x_tuned, tuned_cost, pso_cost, rows, ga_res):
             "```",
             rulebase.format_rules(reduced),
             "```",
+            "",
+            f"Cells with no rule (at each cell's core; there the outputs named take "
+            f"their defaults): {rulebase.format_holes(found)}.",
             "",
         ]
     report.write_json(out / "best.json", record)
