@@ -203,6 +203,30 @@ def test_holes_only_where_no_neighbour_fires():
     assert rulebase.holes(system, system.init_params()) == (
         rulebase.Hole((("x", "hi"),), ("y",)),
     )
+    # Any shape: a fuzzylite Function term (its core: where it is largest, x = 1).
+    system, _ = fj.io.fll.loads(FUNCTION_TERM)
+    assert rulebase.holes(system, system.init_params()) == (
+        rulebase.Hole((("x", "hi"),), ("y",)),
+    )
+
+
+FUNCTION_TERM = """\
+Engine: function_term
+InputVariable: x
+  range: 0.000 1.000
+  term: lo Triangle -1.000 0.000 1.000
+  term: hi Function x
+OutputVariable: y
+  range: 0.000 1.000
+  aggregation: Maximum
+  defuzzifier: Centroid 101
+  term: a Triangle 0.000 0.500 1.000
+RuleBlock:
+  conjunction: Minimum
+  disjunction: Maximum
+  implication: Minimum
+  rule: if x is lo then y is a
+"""
 
 
 def test_candidates_refuse_what_they_cannot_reproduce():

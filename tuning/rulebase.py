@@ -35,7 +35,7 @@ import jax.numpy as jnp
 import numpy as np
 
 import fuzzyjax as fj
-from fuzzyjax.membership import membership
+from fuzzyjax.firing import sample_terms
 
 
 def term_centres(variable, block: dict, samples: int = 2001):
@@ -56,14 +56,18 @@ def term_centres(variable, block: dict, samples: int = 2001):
     lo, hi = variable.universe
     z = jnp.linspace(lo, hi, samples)
     out = []
-    for t in variable.terms:
+    sampled = None  # every term's degrees on z (any shape, fuzzylite's functions too)
+    for k, t in enumerate(variable.terms):
         p = jnp.asarray(block[t.name])
         if t.shape == "triangle":
             c = p[1]
         elif t.shape == "trapezoid":
             c = 0.5 * (jnp.clip(p[1], lo, hi) + jnp.clip(p[2], lo, hi))
         else:
-            mu = membership(t.shape, z, p)
+            if sampled is None:
+                degrees, order = sample_terms(variable, block, z)
+                sampled = degrees[:, np.argsort(order)]
+            mu = sampled[:, k]
             core = mu >= jnp.max(mu) - 1e-6
             c = 0.5 * (
                 jnp.min(jnp.where(core, z, hi)) + jnp.max(jnp.where(core, z, lo))
@@ -304,12 +308,15 @@ def holes(system: fj.FuzzySystem, params: fj.Params) -> tuple[Hole, ...]:
         params: its parameters.
 
     Returns:
-        The holes in the order of the cells (the first input's terms slowest).
+        The holes in the order of the cells (the first input's terms slowest). An
+        input without terms (read only by Sugeno consequents) is at its universe's
+        midpoint in every cell.
 
     Raises:
         ValueError: when the grid has more than ``MAX_CELLS`` cells.
     """
-    counts = [len(v.terms) for v in system.inputs]
+    graded = [i for i, v in enumerate(system.inputs) if v.terms]
+    counts = [len(system.inputs[i].terms) for i in graded]
     cells = int(np.prod(counts))
     if cells > MAX_CELLS:
         raise ValueError(
@@ -317,10 +324,11 @@ def holes(system: fj.FuzzySystem, params: fj.Params) -> tuple[Hole, ...]:
             f"at most {MAX_CELLS}"
         )
     index = np.array(list(itertools.product(*map(range, counts))), np.int64)
-    centres = [
-        np.asarray(term_centres(v, params.inputs[v.name])) for v in system.inputs
-    ]
-    x = np.stack([c[index[:, i]] for i, c in enumerate(centres)], axis=-1)
+    index = index.reshape(cells, len(graded))
+    x = np.array([[v.midpoint for v in system.inputs]] * cells).reshape(cells, -1)
+    for column, i in enumerate(graded):
+        v = system.inputs[i]
+        x[:, i] = np.asarray(term_centres(v, params.inputs[v.name]))[index[:, column]]
     dtype = jnp.asarray(params.rule_weights).dtype
     strengths = np.asarray(fj.firing_strengths(system, params, jnp.asarray(x, dtype)))
     fired = np.zeros((cells, len(system.outputs)), bool)
@@ -334,8 +342,8 @@ def holes(system: fj.FuzzySystem, params: fj.Params) -> tuple[Hole, ...]:
     return tuple(
         Hole(
             tuple(
-                (v.name, v.terms[k].name)
-                for v, k in zip(system.inputs, cell, strict=True)
+                (system.inputs[i].name, system.inputs[i].terms[k].name)
+                for i, k in zip(graded, cell, strict=True)
             ),
             tuple(v.name for v, ok in zip(system.outputs, row, strict=True) if not ok),
         )
