@@ -32,6 +32,13 @@ def save(fig: Figure, path, dpi: int = 110) -> None:
         sys.modules["matplotlib.pyplot"].close(fig)
 
 
+def line_style(k: int) -> dict:
+    """Colour and line style of the ``k``-th series: the ten colours of the
+    default cycle, then again dashed, dash-dotted and dotted, so that no two of up
+    to forty series look alike."""
+    return {"color": f"C{k % 10}", "ls": ("-", "--", "-.", ":")[k // 10 % 4]}
+
+
 def _wrap(title: str, inches: float) -> str:
     """``title`` broken into lines that fit a figure ``inches`` wide."""
     return "\n".join(textwrap.wrap(title, max(30, int(9 * inches))))
@@ -106,9 +113,9 @@ def trajectories(
     for i, (ax, name) in enumerate(zip(axes, names, strict=False)):
         ref = np.asarray(reference[i])
         ax.plot(ref[:, 0], ref[:, 1], "k--", lw=1.5, label="reference")
-        for label, poses in traces.items():
+        for k, (label, poses) in enumerate(traces.items()):
             p = np.asarray(poses[i])
-            ax.plot(p[:, 0], p[:, 1], lw=1.2, label=label)
+            ax.plot(p[:, 0], p[:, 1], lw=1.2, label=label, **line_style(k))
         ax.set_title(f"{name} path", fontsize=10)
         ax.set_aspect("equal", adjustable="datalim")
         ax.set_xlabel("x (m)")

@@ -16,6 +16,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .. import plots  # noqa: E402
+
 PATHS = ("straight", "circular", "triangular", "lissajous")
 
 
@@ -32,9 +34,10 @@ def errors(path, time, runs: dict, labels: dict, title: str):
         runs: ``{label: (e_xy (N,), orientation error (N,))}`` on one path.
     """
     fig, (a, b) = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
-    for key, (e_xy, e_phi) in runs.items():
-        a.plot(time, e_xy, lw=1, label=labels[key])
-        b.plot(time, np.degrees(e_phi), lw=1, label=labels[key])
+    for k, (key, (e_xy, e_phi)) in enumerate(runs.items()):
+        style = plots.line_style(k)
+        a.plot(time, e_xy, lw=1, label=labels[key], **style)
+        b.plot(time, np.degrees(e_phi), lw=1, label=labels[key], **style)
     a.set_ylabel("$e_{xy}$ (m)")
     b.set_ylabel(r"$e_\phi$ (deg)")
     b.set_xlabel("t (s)")
@@ -73,8 +76,13 @@ def noise_histogram(path, rms: dict, labels: dict, seeds: int, run: str):
         lo = min(v.min() for v in values)
         hi = max(v.max() for v in values)
         bins = np.linspace(lo, hi if hi > lo else lo + 1e-6, 30)
-        for key, v in zip(rms, values, strict=True):
-            ax.hist(v, bins=bins, alpha=0.55, label=labels[key])
+        for k, (key, v) in enumerate(zip(rms, values, strict=True)):
+            style = plots.line_style(k)
+            if k >= 10:  # (the colours again, as outlines)
+                style.update(histtype="step", lw=1.5)
+            else:
+                style = {"color": style["color"], "alpha": 0.55}
+            ax.hist(v, bins=bins, label=labels[key], **style)
         ax.set_title(PATHS[p])
         ax.set_xlabel("RMS $e_{xy}$ (m)")
     axes[0].set_ylabel(f"seeds (of {seeds})")
@@ -106,8 +114,6 @@ def write_all(out, results, labels, paths, system, fuzzy_params, history_csv, ru
     """
     from dynamics.robot import MAX_WHEEL_SPEED
     from fuzzyjax import plot as fplot
-
-    from .. import plots
 
     labels_plot = {k: v.split(" (")[0] for k, v in labels.items()}
     shown = [k for k in labels if k != "mns"]
