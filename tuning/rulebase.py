@@ -23,6 +23,10 @@ output and term, and a chromosome becomes 0/1 rule weights (the merged consequen
 of each rule and output gets weight 1). With max aggregation (the paper's) this
 system gives exactly the same outputs as the reduced rule base
 (``reduced_system``), which is an ordinary, smaller ``fuzzyjax.FuzzySystem``.
+
+``holes`` lists the cells of the input term grid where a rule base fires no rule for
+an output (there the output is its default): what a reduction selected on some
+paths leaves uncovered elsewhere.
 """
 
 from __future__ import annotations
