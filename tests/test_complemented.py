@@ -152,9 +152,12 @@ def test_no_fast_path_takes_a_complemented_output():
     np.testing.assert_array_equal(
         np.asarray(fj.evaluate(system, params, x, closed_form=True)), np.asarray(grid)
     )
-    np.testing.assert_array_equal(
+    # Prepared, the complemented sets are sampled in a program of their own: on jax
+    # 0.10 bit for bit, on jax 0.12 one output in 80 differed in its last bit.
+    np.testing.assert_allclose(
         np.asarray(fj.evaluate(system, fj.prepare(system, params), x)),
         np.asarray(grid),
+        rtol=2.5e-7,
     )
     with pytest.raises(ValueError):
         fj.continuous_centroid(system, params, x)

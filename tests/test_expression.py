@@ -38,7 +38,10 @@ def value(text, **values):
     e = ex.parse(text)
     numbers = jnp.asarray(e.numbers or (0.0,), jnp.float64)
     got = float(evaluate(e.tree, numbers, values, jnp.zeros((), jnp.float64)))
-    assert got == pytest.approx(evaluate_python(e.tree, e.numbers, values), abs=1e-15)
+    # (to a few units in the last place: math's log10 and XLA's differ by one on
+    # some platforms)
+    want = evaluate_python(e.tree, e.numbers, values)
+    assert got == pytest.approx(want, rel=1e-15, abs=1e-15)
     return got
 
 

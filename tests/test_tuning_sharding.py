@@ -25,13 +25,20 @@ SCRIPT = textwrap.dedent(
     plain, h1 = strategy.jit_run(swarm, objective.batch_cost, key, 3, None, None)
     shard, h2 = strategy.jit_run(swarm, objective.batch_cost, key, 3, None, sharding)
     assert len(shard.position.sharding.device_set) == 4, shard.position.sharding
-    # States and best costs bit for bit; the population's mean cost (a sum across
-    # devices in another order) to the last bit or so.
+    # States and best costs to rounding: each device compiles the cost for its
+    # quarter of the swarm, and XLA may round another batch size differently (bit
+    # for bit on jax 0.10; on jax 0.12 within 2.4e-5 after three iterations). The
+    # population's mean cost is a sum across devices in another order.
     for a, b in zip(jax.tree.leaves(plain), jax.tree.leaves(shard)):
-        np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
-    np.testing.assert_array_equal(np.asarray(h1.best_cost), np.asarray(h2.best_cost))
+        a, b = np.asarray(a), np.asarray(b)
+        if np.issubdtype(a.dtype, np.floating):
+            np.testing.assert_allclose(a, b, rtol=1e-4, atol=1e-4)
+        else:
+            np.testing.assert_array_equal(a, b)
+    np.testing.assert_allclose(np.asarray(h1.best_cost), np.asarray(h2.best_cost),
+                               rtol=1e-4)
     np.testing.assert_allclose(np.asarray(h1.mean_cost), np.asarray(h2.mean_cost),
-                               rtol=1e-6)
+                               rtol=1e-4)
     # A GA population too.
     ga = tuning.ga.ga(8, 16)
     cost = lambda pop: jnp.sum(pop, axis=-1).astype(jnp.float32)
