@@ -37,6 +37,7 @@ def test_every_table_and_figure_is_written(run):
     text = (out / "tables.md").read_text()
     for heading in ("Table IV", "Table V", "Table VI", "unit of e_d"):
         assert heading in text
+    assert "Cells of the input term grid where the reduced rule base" in text
 
 
 def test_tables_hold_every_controller_and_path_without_nan(run):

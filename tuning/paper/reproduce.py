@@ -248,13 +248,13 @@ def run(argv=None) -> dict:
             f"{ga['rules_after']} after; mean cost {ga['cost_before']:.5f} m before, "
             f"{ga['cost_after']:.5f} m after.",
         ]
-        if "holes" in ga:  # (a record written before holes were reported has none)
-            found = [(tuple(h["inputs"].items()), h["outputs"]) for h in ga["holes"]]
-            text[-1] += (
-                " Cells of the input term grid where the reduced rule base fires no "
-                "rule (at each cell's core; there the outputs named take their "
-                f"defaults): {rulebase.format_holes(found)}."
-            )
+        reduced = next(e for e in rows if e.key == "flc_reduced")
+        found = rulebase.holes(reduced.controller.system, reduced.params.fuzzy)
+        text[-1] += (
+            " Cells of the input term grid where the reduced rule base fires no "
+            "rule (at each cell's core; there the outputs named take their "
+            f"defaults): {rulebase.format_holes(found)}."
+        )
     text += [
         "",
         "Wall time (s): " + ", ".join(f"{k} {v:.1f}" for k, v in timings.items()) + ".",
