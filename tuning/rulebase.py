@@ -363,14 +363,17 @@ def holes_record(found) -> list[dict]:
 
 
 def format_holes(found) -> str:
-    """``holes``' result in words, for reports."""
-    if not found:
-        return "every cell of the input term grid fires a rule for every output"
-    return "; ".join(
+    """``holes``' result as the reports' sentence (without its full stop)."""
+    listed = "; ".join(
         "if "
         + " and ".join(f"{v} is {t}" for v, t in terms)
         + f" ({', '.join(outputs)})"
         for terms, outputs in found
+    )
+    return (
+        "Cells of the input term grid where the reduced rule base fires no rule (at "
+        "each cell's core; there the outputs named take their defaults): "
+        + (listed or "every cell of the input term grid fires a rule for every output")
     )
 
 

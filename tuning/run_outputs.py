@@ -132,8 +132,6 @@ def write_summary(out: Path, title: str, rows, result, notes, settings) -> None:
 
         lines.append(
             f"GA: {result.ga.system.n_rules} rules kept, cost {fmt(result.ga.cost)}. "
-            "Cells of the input term grid with no rule (at each cell's core; there "
-            f"the outputs named take their defaults): "
             f"{rulebase.format_holes(result.ga.holes)}."
         )
     lines += ["", "Settings: " + ", ".join(f"{k}={v}" for k, v in settings.items())]

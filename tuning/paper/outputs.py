@@ -274,8 +274,7 @@ def write_outputs(run, space, x_tuned, tuned_cost, pso_cost, rows, ga_res):
             rulebase.format_rules(reduced),
             "```",
             "",
-            f"Cells with no rule (at each cell's core; there the outputs named take "
-            f"their defaults): {rulebase.format_holes(found)}.",
+            f"{rulebase.format_holes(found)}.",
             "",
         ]
     report.write_json(out / "best.json", record)

@@ -250,11 +250,7 @@ def run(argv=None) -> dict:
         ]
         reduced = next(e for e in rows if e.key == "flc_reduced")
         found = rulebase.holes(reduced.controller.system, reduced.params.fuzzy)
-        text[-1] += (
-            " Cells of the input term grid where the reduced rule base fires no "
-            "rule (at each cell's core; there the outputs named take their "
-            f"defaults): {rulebase.format_holes(found)}."
-        )
+        text[-1] += f" {rulebase.format_holes(found)}."
     text += [
         "",
         "Wall time (s): " + ", ".join(f"{k} {v:.1f}" for k, v in timings.items()) + ".",
