@@ -347,8 +347,8 @@ def test_truncated_file_names_the_end_and_what_was_expected():
         ("then tip is cheap", "then tip is not cheap", "in a consequent"),
         (
             "service is poor or food is rancid",
-            "service is poor or food is rancid and service is good",
-            "mixing 'and' and 'or'",
+            "service is poor and food is rancid and service is good",
+            "names 'service' twice in one conjunction",
         ),
         ("(service is excellent)", "(service is excellent", "unbalanced parentheses"),
         ("with 0.75", "with 1.5", "weight must be in [0, 1]"),

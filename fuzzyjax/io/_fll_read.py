@@ -1,21 +1,17 @@
-"""Mapping a .fll file to a ``FuzzySystem``: rules, operators and the whole
-system (see ``fuzzyjax.io.fll`` for what is read and refused)."""
+"""Mapping a .fll file to a ``FuzzySystem``: operators and the whole system, the
+rules through ``_fll_rules`` (see ``fuzzyjax.io.fll`` for what is read and
+refused)."""
 
 from __future__ import annotations
 
-import math
 from dataclasses import replace
 
 from ..activation import GENERAL, Activation
-from ..hedges import HEDGES as SUPPORTED_HEDGES
 from ..rules import Rule
 from ..system import FuzzySystem, Params
-from ..variable import Variable
-from ._fll_format import _ACTIVATIONS, _AGGREGATIONS, _SNORMS, _TNORMS, HEDGES
-from ._fll_grammar import _split
-from ._fll_variables import _Variables
+from ._fll_format import _ACTIVATIONS, _AGGREGATIONS, _SNORMS, _TNORMS
+from ._fll_rules import _Rules, _split_refused
 from .common import (
-    carried_hedges,
     first_repeat,
     line_naming,
     parse_number,
@@ -24,120 +20,8 @@ from .common import (
 )
 
 
-class _Reader(_Variables):
+class _Reader(_Rules):
     """Builds the system from the parsed blocks."""
-
-    def rule(self, line, text, inputs, outputs) -> Rule:
-        tokens = text.replace("(", " ( ").replace(")", " ) ").split()
-        if not tokens or tokens[0] != "if" or "then" not in tokens:
-            self.fail(line, f"expected 'if ... then ... [with w]', got {text!r}")
-        t = tokens.index("then")
-        premise, conclusion = tokens[1:t], tokens[t + 1 :]
-        weight = 1.0
-        if "with" in conclusion:
-            w = len(conclusion) - 1 - conclusion[::-1].index("with")
-            if w != len(conclusion) - 2:
-                self.fail(line, "expected one number after 'with'")
-            try:
-                weight = parse_number(conclusion[-1])
-            except ValueError:
-                self.fail(line, f"rule weight {conclusion[-1]!r} is not a number")
-            if not (math.isfinite(weight) and 0.0 <= weight <= 1.0):
-                self.fail(line, f"rule weight must be in [0, 1], got {conclusion[-1]}")
-            conclusion = conclusion[:w]
-        joins = {w for w in premise if w in ("and", "or")}
-        if len(joins) > 1:
-            self.fail(
-                line,
-                "a rule mixing 'and' and 'or' is not supported; split it into rules "
-                "with one connective each",
-            )
-        depth = 0
-        for word in premise:
-            depth += {"(": 1, ")": -1}.get(word, 0)
-            if depth < 0:
-                break
-        if depth != 0:
-            self.fail(line, "unbalanced parentheses in the rule's premise")
-        # With a single connective, parentheses do not change the meaning.
-        premise = [w for w in premise if w not in ("(", ")")]
-        connective = joins.pop() if joins else "and"
-        by_name = {v.name: v for v in inputs}
-        output_names = {v.name: v for v in outputs}
-        antecedent, hedges = [], []
-        for clause in _split(premise, connective):
-            var, negated, term, qualifiers = self.clause(line, clause, allow_not=True)
-            hedges.append(qualifiers)
-            if var not in by_name and var not in output_names:
-                self.fail(
-                    line,
-                    f"no input or output variable {var!r} (inputs: "
-                    f"{', '.join(by_name)}; outputs: {', '.join(output_names)})",
-                )
-            # (an output in a premise: fuzzylite's chained engines)
-            variable = by_name.get(var) or output_names[var]
-            if term is None:  # 'x is any': the hedge on the first term
-                if not variable.terms:
-                    self.fail(line, f"{var!r} has no terms for 'is any'")
-                term = variable.term_names[0]
-            self.check_term(line, variable, term)
-            antecedent.append((var, term, negated))
-        consequent, conclusion_hedges = [], []
-        for clause in _split(conclusion, "and"):
-            var, _, term, qualifiers = self.clause(line, clause, allow_not=False)
-            conclusion_hedges.append(qualifiers)
-            if var not in output_names:
-                self.fail(
-                    line,
-                    f"no output variable {var!r} (outputs: {', '.join(output_names)})",
-                )
-            self.check_term(line, output_names[var], term)
-            consequent.append((var, term))
-        try:
-            return Rule(
-                tuple(antecedent),
-                tuple(consequent),
-                connective,
-                weight,
-                tuple(hedges),
-                carried_hedges(conclusion_hedges),
-            )
-        except ValueError as e:
-            self.fail(line, str(e))
-
-    def clause(self, line, words, allow_not):
-        if len(words) < 3 or words[1] != "is":
-            self.fail(line, f"expected 'variable is term', got {' '.join(words)!r}")
-        var, middle, term = words[0], words[2:-1], words[-1]
-        negated = bool(middle) and middle[0] == "not" and allow_not
-        qualifiers = tuple(middle[1:] if negated else middle)
-        if term == "any" and allow_not:  # 'x is any': any term, always 1
-            qualifiers, term = (*qualifiers, "any"), None
-        for hedge in qualifiers:
-            consequent_only = hedge in ("not", "any")
-            if hedge not in SUPPORTED_HEDGES or (consequent_only and not allow_not):
-                self.fail(
-                    line,
-                    f"hedge {hedge!r} in {' '.join(words)!r} is not supported"
-                    + (
-                        f" (supported: {', '.join(SUPPORTED_HEDGES)})"
-                        if allow_not
-                        else " in a consequent"
-                        if consequent_only
-                        else ""
-                    ),
-                )
-        if term in HEDGES:
-            self.fail(line, f"hedge {term!r} in {' '.join(words)!r} is not supported")
-        return var, negated, term, qualifiers
-
-    def check_term(self, line, variable: Variable, term: str) -> None:
-        if term not in variable.term_names:
-            self.fail(
-                line,
-                f"{variable.name!r} has no term {term!r} (terms: "
-                f"{', '.join(variable.term_names)})",
-            )
 
     # ------------------------------------------------------------------ whole
     def system(self) -> tuple[FuzzySystem, Params]:
@@ -220,10 +104,12 @@ class _Reader(_Variables):
             defaults.append(self.default(b, v))
         self.function_names(in_blocks, inputs, out_blocks, outputs, kind)
         methods = self.operators(rule_blocks, kind)
+        self.and_method = methods.get("and_method", "min")
+        self.split_refused = _split_refused(kind, aggregation, methods)
         rules = []
         for rb in rule_blocks:
             for line, text in rb.rules:
-                rules.append(self.rule(line, text, inputs, outputs))
+                rules.extend(self.rule(line, text, inputs, outputs))
         inputs, outputs, rules = self.restore_names(
             in_blocks, inputs, out_blocks, outputs, rules
         )

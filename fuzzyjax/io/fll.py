@@ -94,8 +94,17 @@ system stateful (``FuzzySystem.lock_previous``, ``fuzzyjax.evaluate_sequence``);
 (``Variable.lock_range``): an input before anything reads it, an output after it
 is computed.
 
-Refused when loading (with the file, line and feature named): rules mixing ``and``
-and ``or``, ``any`` in a conclusion, per-output differences in aggregation, terms we
+Premises: fuzzylite's tree of ``and`` / ``or`` (``and`` binding tighter, parentheses
+grouping). One connective over distinct inputs is one rule (``Rule.connective``);
+any other premise (nested, or naming an input twice in a disjunction) loads as one
+rule per conjunction of its disjunctive normal form (``_fll_premise``), the same
+conclusions and weight on each: exact where the disjunction and the aggregation
+are Maximum, the engine Mamdani and the activation General, refused elsewhere.
+A conjunction naming an input twice is refused too, but for a proposition repeated
+under a Minimum conjunction (``min(a, a) = a``).
+
+Refused when loading (with the file, line and feature named): the premises above,
+``any`` in a conclusion, per-output differences in aggregation, terms we
 lack, Function terms reading other names, a height other than 1, an activation other
 than General over several RuleBlocks, disabled variables or rule blocks, an engine
 with no InputVariable or no OutputVariable. Refused when saving: parameters that
