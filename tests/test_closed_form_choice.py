@@ -56,13 +56,15 @@ def test_one_member_out_of_order_sends_the_whole_batch_to_the_grid():
     stacked = jax.tree.map(lambda *a: jnp.stack(a), *members)
     # activations where the crowded sets' closed form is off by more than 1 deg/s
     a = jnp.asarray([[0.9, 0.05, 1.0, 0.3, 0.2], [0.1, 0.7, 0.4, 0.0, 0.6]])
-    grid_path = partial(inference._grid_output, system, o=1, dtype=a.dtype)
+    grid_path = jax.jit(partial(inference._grid_output, system, o=1, dtype=a.dtype))
 
     def omega(p):
         return closed_form.centroid(system, p, a, 1, 0.0, grid_path=grid_path)
 
     batched = jax.jit(jax.vmap(omega))(stacked)
-    unguarded = closed_form.centroid(system, members[1], a, 1, 0.0)
+    unguarded = jax.jit(lambda p: closed_form.centroid(system, p, a, 1, 0.0))(
+        members[1]
+    )
     on_grid = grid_path(members[1], a)
     assert np.abs(np.asarray(unguarded - on_grid)).max() > 1.0
     for k, p in enumerate(members):  # every member: within rounding of the grid
@@ -73,9 +75,9 @@ def test_one_member_out_of_order_sends_the_whole_batch_to_the_grid():
         jax.jit(jax.vmap(omega))(in_order)[0], jax.jit(omega)(params), rtol=0, atol=1e-5
     )
     # the guard itself: one predicate over the batch, False where any breaks order
-    ok = jax.vmap(lambda p: closed_form.guard(system, p))(stacked)
-    np.testing.assert_array_equal(ok, [False, False, False])
-    ok = jax.vmap(lambda p: closed_form.guard(system, p))(in_order)
+    guards = jax.jit(jax.vmap(lambda p: closed_form.guard(system, p)))
+    np.testing.assert_array_equal(guards(stacked), [False, False, False])
+    ok = guards(in_order)
     np.testing.assert_array_equal(ok, [True, True])
 
 

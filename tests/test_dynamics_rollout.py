@@ -124,6 +124,7 @@ def _assert_same_bits(traj, before, label):
         assert a.tobytes() == b.tobytes(), (label, field)
 
 
+@pytest.mark.slow  # (seven controllers, two rollout programs each)
 def test_rollouts_are_bit_identical_to_the_rollout_before_the_plant_protocol(runs):
     """The robot through the generic closed loop gives, bit for bit, the numbers of
     the rollout before it: the baselines against digests saved then (commit

@@ -169,10 +169,10 @@ def test_rows_form_equals_the_rule_by_rule_one(name):
             for c, a in zip(cot, f(system, inputs, weights, x), strict=True)
         )
 
-    g_ref = jax.grad(lambda *a: loss(reference, *a), argnums=(0, 1, 2))(*args)
-    g_rows = jax.grad(lambda *a: loss(gathered.activations, *a), argnums=(0, 1, 2))(
-        *args
-    )
+    g_ref = jax.jit(jax.grad(lambda *a: loss(reference, *a), argnums=(0, 1, 2)))(*args)
+    g_rows = jax.jit(
+        jax.grad(lambda *a: loss(gathered.activations, *a), argnums=(0, 1, 2))
+    )(*args)
     for a, b in zip(jax.tree.leaves(g_ref), jax.tree.leaves(g_rows), strict=True):
         a, b = np.asarray(a), np.asarray(b)
         assert np.isfinite(b).all()
@@ -187,7 +187,10 @@ def test_a_few_rows_need_no_padding():
     params = system.init_params()
     x = _rows(5, 2)
     args = (system, params.inputs, params.rule_weights, x)
-    for a, b in zip(reference(*args), gathered.activations(*args), strict=True):
+    ref, rows = (
+        jax.jit(f, static_argnums=0) for f in (reference, gathered.activations)
+    )
+    for a, b in zip(ref(*args), rows(*args), strict=True):
         np.testing.assert_allclose(np.asarray(b), np.asarray(a), rtol=2e-6, atol=2e-6)
 
 
@@ -198,7 +201,9 @@ def test_sugeno_evaluates_to_the_weighted_average_of_its_rules():
     params = system.init_params()
     x = _rows(40, 3)
     y = np.asarray(fj.evaluate(system, params, x))
-    acts = firing.activations(system, params.inputs, params.rule_weights, x)
+    acts = jax.jit(firing.activations, static_argnums=0)(
+        system, params.inputs, params.rule_weights, x
+    )
     xs = np.nan_to_num(np.asarray(x, np.float64))
     for o, var in enumerate(system.outputs):
         values = np.stack(

@@ -69,7 +69,7 @@ def test_exhaustive_switch_points_bracket_the_centroids():
             [brute_force(lo, hi, z) for lo, hi in zip(lower, upper, strict=True)]
         )
         with jax.enable_x64(True):
-            switch = reduction._switch_points(
+            switch = jax.jit(reduction._switch_points, static_argnums=(3, 4))(
                 jnp.asarray(lower), jnp.asarray(upper), jnp.asarray(z), "exhaustive", 0
             )
         for s, y in zip(switch[:2], expected.T, strict=True):
