@@ -2,10 +2,12 @@
 tighter), or naming an input twice in a disjunction: loaded as one rule per
 conjunction of the disjunctive normal form where that is exact (a Mamdani engine
 with disjunction and aggregation Maximum and activation General), checked against
-pyfuzzylite on random trees; refused, with the reason and the line, elsewhere."""
+pyfuzzylite on random trees (``FUZZYJAX_PREMISE_SEEDS`` of them, 4 by default);
+refused, with the reason and the line, elsewhere."""
 
 from __future__ import annotations
 
+import os
 import re
 
 import fuzzylite as fl
@@ -106,7 +108,10 @@ def random_premise(rng, names, depth=3) -> str:
     return text(tree(names, depth), None)
 
 
-@pytest.mark.parametrize("seed", range(4))
+SEEDS = int(os.environ.get("FUZZYJAX_PREMISE_SEEDS", "4"))
+
+
+@pytest.mark.parametrize("seed", range(SEEDS))
 def test_random_trees_agree_with_pyfuzzylite(seed, monkeypatch):
     rng = np.random.default_rng(seed)
     rules = [
