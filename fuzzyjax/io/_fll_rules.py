@@ -67,26 +67,16 @@ class _Rules(_Variables):
                 )
             self.check_term(line, output_names[var], term)
             consequent.append((var, term))
-        if len(form) == 1:  # one conjunction
-            groups = [("and", form[0])]
-        elif all(len(c) == 1 for c in form):  # one disjunction
-            groups = [("or", [c[0] for c in form])]
-        else:
-            groups = [("and", c) for c in form]
-        if groups[0][0] == "or" and _repeats(
-            [propositions[tuple(p)] for p in groups[0][1]], by_name
-        ):
-            groups = [("and", [p]) for p in groups[0][1]]
-        if len(groups) > 1:
-            if self.split_refused:
-                self.fail(
-                    line,
-                    "a premise nesting 'and' and 'or' (or naming a variable twice in "
-                    "a disjunction) loads as one rule per conjunction of its "
-                    "disjunctive normal form, which gives fuzzylite's result only in a "
-                    "Mamdani engine with disjunction and aggregation Maximum, "
-                    f"and activation General; here: {self.split_refused}",
-                )
+        groups = _groups(form, propositions, by_name)
+        if len(groups) > 1 and self.split_refused:
+            self.fail(
+                line,
+                "a premise nesting 'and' and 'or' (or naming an input twice in a "
+                "disjunction) loads as one rule per conjunction of its disjunctive "
+                "normal form, which gives fuzzylite's result only in a Mamdani "
+                "engine with disjunction and aggregation Maximum and activation "
+                f"General; here: {self.split_refused}",
+            )
         rules = []
         for connective, group in groups:
             clauses = [tuple(p) for p in group]
@@ -167,6 +157,19 @@ class _Rules(_Variables):
                 f"{variable.name!r} has no term {term!r} (terms: "
                 f"{', '.join(variable.term_names)})",
             )
+
+
+def _groups(form, propositions, inputs):
+    """``(connective, propositions)`` per rule from a premise's normal form: one
+    rule where it is one conjunction, or one disjunction over distinct inputs;
+    else one per conjunction."""
+    if len(form) == 1:
+        return [("and", form[0])]
+    if all(len(c) == 1 for c in form):
+        terms = [c[0] for c in form]
+        if not _repeats([propositions[tuple(p)] for p in terms], inputs):
+            return [("or", terms)]
+    return [("and", c) for c in form]
 
 
 def _repeats(clauses, inputs) -> str | None:
