@@ -14,6 +14,7 @@ import fuzzylite as fl
 import jax
 import numpy as np
 import pytest
+from test_function_terms import pyfuzzylite
 
 import fuzzyjax as fj
 from fuzzyjax.io import FormatError, fll
@@ -50,17 +51,6 @@ def engine(rules, conjunction="Minimum", disjunction="Maximum", implication="Min
     return text + "".join(f"  rule: {r}\n" for r in rules)
 
 
-def pyfuzzylite(text, x):
-    e = fl.FllImporter().from_string(text)
-    out = []
-    for row in x:
-        for v, value in zip(e.input_variables, row, strict=True):
-            v.value = float(value)
-        e.process()
-        out.append(e.output_variables[0].value)
-    return np.array(out)
-
-
 X = np.random.default_rng(1).uniform(0.0, 1.0, (80, 4))
 
 
@@ -69,7 +59,7 @@ def compare(text, monkeypatch):
     system, _ = fll.loads(text)
     with jax.enable_x64(True):
         ours = np.asarray(fj.evaluate(system, system.init_params(np.float64), X))[:, 0]
-    theirs = pyfuzzylite(text, X)
+    theirs = pyfuzzylite(text, X)[:, 0]
     fired = ~np.isnan(theirs)
     assert fired.mean() > 0.5
     np.testing.assert_allclose(ours[fired], theirs[fired], atol=1e-9)
