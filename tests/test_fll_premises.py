@@ -105,7 +105,9 @@ SEEDS = int(os.environ.get("FUZZYJAX_PREMISE_SEEDS", "4"))
 def test_random_trees_agree_with_pyfuzzylite(seed, monkeypatch):
     rng = np.random.default_rng(seed)
     rules = [
-        f"if {random_premise(rng, list(INPUTS))} then y is z{rng.integers(1, 5)}"
+        f"if {random_premise(rng, list(INPUTS))} then y is "
+        f"{('', 'very ', 'somewhat ', 'extremely ', 'seldom ')[rng.integers(5)]}"
+        f"z{rng.integers(1, 5)}"
         + (f" with {rng.uniform(0.2, 1):.3f}" if rng.random() < 0.3 else "")
         for _ in range(6)
     ]
