@@ -4,6 +4,7 @@ files, bad input named by line, what saving refuses."""
 from __future__ import annotations
 
 import math
+import warnings
 
 import jax
 import jax.numpy as jnp
@@ -135,10 +136,36 @@ def test_hand_written_sugeno_file_loads():
     assert abs(y - expected) < 1e-4 * abs(expected)
 
 
-def test_old_rule_form_without_punctuation_loads():
-    text = HAND_WRITTEN_MAMDANI.replace("1 1, 1 (1) : 2", "1 1 1 1 2")
-    system, _ = fisio.loads(text)
-    assert system.rules[0].connective == "or"
+@pytest.mark.parametrize(
+    "rule", ["1 1 1 1 2", "1 1 1 (1) : 2", "1 1 1 (1): 2", "1 1, 1 (1) 2", "1 1 1 (1) :2"]
+)
+def test_rules_read_as_readfis_reads_them_without_the_comma(rule):
+    """readfis blanks the punctuation , # : ( ) of a rule and reads the numbers in
+    order; only their count matters."""
+    want, _ = fisio.loads(HAND_WRITTEN_MAMDANI)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        system, _ = fisio.loads(HAND_WRITTEN_MAMDANI.replace("1 1, 1 (1) : 2", rule))
+    assert system == want and system.rules[0].connective == "or"
+
+
+def test_a_misplaced_comma_is_read_in_order_with_a_warning():
+    text = HAND_WRITTEN_MAMDANI.replace("1 1, 1 (1) : 2", "1, 1 1 (1) : 2")
+    with pytest.warns(fisio.FisWarning, match="comma stands after index 1, not 2"):
+        system, _ = fisio.loads(text)
+    assert system == fisio.loads(HAND_WRITTEN_MAMDANI)[0]
+    e = error_of(HAND_WRITTEN_MAMDANI.replace("1 1, 1 (1) : 2", "1 1 1 (1)"))
+    assert "expected a rule 'i1 ... i2, o1 ... o1 (weight) : 1|2'" in e.reason
+
+
+@pytest.mark.parametrize(
+    "old, new", [("Range=[0 10]", "Range=[0 10;]"), ("[1.5 5]", "[1.5 5 ; ]")]
+)
+def test_a_row_may_end_in_a_semicolon_as_matlab_evaluates_it(old, new):
+    want, _ = fisio.loads(HAND_WRITTEN_MAMDANI)
+    assert fisio.loads(HAND_WRITTEN_MAMDANI.replace(old, new, 1))[0] == want
+    e = error_of(HAND_WRITTEN_MAMDANI.replace(old, new.replace(";", "; 1;"), 1))
+    assert "is not a number" in e.reason
 
 
 # ------------------------------------------------------------------------ bad input

@@ -21,6 +21,7 @@ _SECTION = re.compile(r"^\[\s*([A-Za-z]+)\s*(\d*)\s*\]$")
 _KEY = re.compile(r"^([A-Za-z][A-Za-z0-9_]*)\s*=\s*(.*)$")
 _MF_VALUE = re.compile(r"^'(.*)'\s*:\s*'([^']*)'\s*,\s*\[(.*)\]$")
 _RULE = re.compile(r"^([^,]*),([^(]*)\(([^)]*)\)\s*:\s*(\S+)$")
+_RULE_PUNCTUATION = re.compile(r"[,#:()]")  # what readfis blanks in a rule line
 _GRID_COMMENT = re.compile(r"^%\s*fuzzyjax:\s*(.*)$")
 _SPACE = " \t\f\v"  # stripped around lines and values (not inside quotes)
 
@@ -188,4 +189,9 @@ class _Grammar:
         v = value.strip()
         if not (v.startswith("[") and v.endswith("]")):
             self.fail(line, f"{what} must be written [numbers ...], got {value!r}")
-        return self.numbers(v[1:-1], line, what)
+        return self.row(v[1:-1], line, what)
+
+    def row(self, inside: str, line: int, what: str) -> list[float]:
+        """The numbers inside ``[...]``: MATLAB evaluates the brackets, so a row may
+        end in ';' (``[0 10;]`` is ``[0 10]``)."""
+        return self.numbers(inside.rstrip(_SPACE).removesuffix(";"), line, what)

@@ -25,7 +25,7 @@ from ._fis_format import (
     MATLAB_RESOLUTION,
     key_name,
 )
-from ._fis_grammar import _MF_VALUE, _RULE, _Grammar, _Section
+from ._fis_grammar import _MF_VALUE, _RULE, _RULE_PUNCTUATION, _Grammar, _Section
 from .common import (
     carried_hedges,
     first_repeat,
@@ -135,7 +135,7 @@ class _Reader(_Grammar):
                 f"{mf_type!r} is a Sugeno output function; a {kind} {label.lower()} "
                 "needs a membership function",
             )
-        params = self.numbers(text, line, f"MF{k} {name!r}")
+        params = self.row(text, line, f"MF{k} {name!r}")
         params = self.parameters(
             params, mf, n_inputs, line, f"MF{k} {name!r} of {var!r}: {mf_type}"
         )
@@ -159,22 +159,28 @@ class _Reader(_Grammar):
             conn = self.numbers(m.group(4), line, "rule connective")
             if len(weight) != 1 or len(conn) != 1:
                 self.fail(line, "expected one weight in (...) and one connective")
-        else:  # the old form without punctuation: inputs outputs weight connective
-            values = self.numbers(text.replace(":", " "), line, "rule")
+        if not m or len(ins) != n_in or len(outs) != n_out:
+            # MATLAB's readfis blanks the punctuation , # : ( ) and reads the
+            # numbers in order: inputs, outputs, weight, connective.
+            values = self.numbers(_RULE_PUNCTUATION.sub(" ", text), line, "rule")
             if len(values) != n_in + n_out + 2:
                 self.fail(
                     line,
-                    f"expected a rule 'i1 ... i{n_in}, o1 ... o{n_out} (weight) : "
-                    f"1|2', got {text!r}",
+                    f"a rule needs {n_in} input and {n_out} output indices, got "
+                    f"{len(ins)} and {len(outs)}"
+                    if m
+                    else f"expected a rule 'i1 ... i{n_in}, o1 ... o{n_out} (weight)"
+                    f" : 1|2', got {text!r}",
+                )
+            if m:
+                self.warn(
+                    line,
+                    f"the comma stands after index {len(ins)}, not {n_in}; the "
+                    "indices are read in order (inputs, outputs), as MATLAB's "
+                    "readfis reads them",
                 )
             ins, outs = values[:n_in], values[n_in : n_in + n_out]
             weight, conn = values[-2:-1], values[-1:]
-        if len(ins) != n_in or len(outs) != n_out:
-            self.fail(
-                line,
-                f"a rule needs {n_in} input and {n_out} output indices, got "
-                f"{len(ins)} and {len(outs)}",
-            )
         antecedent, consequent, hedges, conclusion_hedges = [], [], [], []
         for v, x in zip(inputs, ins, strict=True):
             k, h = self.index(x, line, v)

@@ -45,8 +45,12 @@ no place for them).
 
 A rule line has one membership-function index per input (``0`` = don't care, a
 negative index = NOT), a comma, one index per output (``0`` = no consequent), the weight
-in parentheses and the connective (``: 1`` AND, ``: 2`` OR). Lines starting with ``%``
-or ``#`` are comments; blank lines and spaces around ``=``, ``:`` and ``,`` are free.
+in parentheses and the connective (``: 1`` AND, ``: 2`` OR). As in ``readfis``, the
+punctuation ``, : ( )`` only separates: the numbers are read in order, so
+``1 1 1 (1) : 2`` and ``1 1 1 1 2`` are the rule above (a comma elsewhere than after
+the inputs gives a ``FisWarning``). A bracketed row may end in ``;`` (``[0 10;]``), as
+MATLAB evaluates it. Lines starting with ``%`` or ``#`` are comments; blank lines and
+spaces around ``=``, ``:`` and ``,`` are free.
 
 Membership functions and their parameters (MATLAB's order -> ours, see
 ``fuzzyjax.membership``): ``trimf [a b c]`` and ``trapmf [a b c d]`` as they are,
