@@ -262,3 +262,59 @@ def test_command_line_fuzzer(problem, bad_files, tmp_path, capsys):
         err = capsys.readouterr().err
         assert status in (0, 2), (argv, err)
         assert "Traceback" not in err
+
+
+LINEAR_SUGENO = """[System]
+Name='s'
+Type='sugeno'
+NumInputs=2
+NumOutputs=1
+NumRules=1
+AndMethod='prod'
+OrMethod='probor'
+ImpMethod='prod'
+AggMethod='sum'
+DefuzzMethod='wtaver'
+
+[Input1]
+Name='level'
+Range=[-1 1]
+NumMFs=1
+MF1='a':'trimf',[-1 0 1]
+
+[Input2]
+Name='rate'
+Range=[-0.1 0.1]
+NumMFs=1
+MF1='b':'trimf',[-0.1 0 0.1]
+
+[Output1]
+Name='valve'
+Range=[-1 1]
+NumMFs=1
+MF1='c':'linear',[1 1 0]
+
+[Rules]
+1 1, 1 (1) : 1
+"""
+
+
+def test_a_ga_it_cannot_do_is_refused_before_any_work(
+    problem, tmp_path, capsys, monkeypatch
+):
+    """--ga on a system whose rule base the GA cannot reduce exactly (here linear
+    consequents, which have no centre to merge by) is one line and status 2, before
+    the swarm runs."""
+    import importlib
+
+    def no_work(*args, **kwargs):
+        raise AssertionError("the run started")
+
+    monkeypatch.setattr(importlib.import_module("tuning.tune"), "tune", no_work)
+    fis = tmp_path / "linear.fis"
+    fis.write_text(LINEAR_SUGENO)
+    argv = ["--fis", str(fis), "--data", str(problem / "data.csv"), "--ga"]
+    status = cli_fit.main([*FAST, *argv, "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert status == 2 and err.count("\n") == 1 and "Traceback" not in err
+    assert "--ga: rule-base reduction: output 'valve' has consequents" in err

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import fuzzyjax as fj
+from fuzzyjax.activation import Activation
 from tuning import ga, rulebase, strategy
 
 PLANTED = np.array([1, 0, 0, 1, 1, 0, 1, 0, 1, 1, 0, 0, 0, 1, 1, 0, 1, 0, 1, 1], bool)
@@ -229,11 +230,92 @@ RuleBlock:
 """
 
 
+THRESHOLD = Activation("threshold", threshold=0.3, comparison=">")
+
+
+def _reducible_system(kind, **operators):
+    """Two inputs of three sets; two outputs of four sets (Mamdani) or constants."""
+    inputs = (
+        _partition("x", ("L", "M", "H")),
+        fj.Variable(
+            "y",
+            (0.0, 1.0),
+            tuple(
+                fj.Term(n, "gaussian", (c, 0.3))
+                for n, c in zip("abc", (0.0, 0.5, 1.0), strict=True)
+            ),
+        ),
+    )
+    if kind == "mamdani":
+        outputs = (_partition("u", "ABCD"), _partition("v", "ABCD"))
+    else:
+        outputs = tuple(
+            fj.Variable(
+                n,
+                (-1.0, 2.0),
+                tuple(
+                    fj.Term(t, "constant", (c,))
+                    for t, c in zip("ABCD", (-1.0, 0.1, 0.9, 2.0), strict=True)
+                ),
+            )
+            for n in "uv"
+        )
+    rule = fj.parse_rule("if x is L and y is a then u is A and v is B")
+    if kind == "sugeno":
+        operators.setdefault("defuzzifier", "weighted_average")
+    return fj.FuzzySystem(inputs, outputs, (rule,), kind=kind, **operators)
+
+
+@pytest.mark.parametrize(
+    "kind, operators",
+    [
+        ("mamdani", dict(implication="product", aggregation="sum")),
+        ("mamdani", dict(implication="min", aggregation="probor")),
+        ("mamdani", dict(aggregation="einstein_sum", activation=THRESHOLD)),
+        ("sugeno", dict(and_method="product", defuzzifier="weighted_average")),
+        ("sugeno", dict(defuzzifier="weighted_sum", activation=THRESHOLD)),
+    ],
+)
+def test_candidate_weights_reproduce_the_reduced_rule_base(kind, operators):
+    """A rule of weight 0 adds nothing for any implication and aggregation and in
+    the weighted average, so the candidate system with a chromosome's 0/1 weights
+    is the reduced rule base (merges included, of constants by their values)."""
+    system = _reducible_system(kind, **operators)
+    params = system.init_params()
+    cands = rulebase.candidates(system)
+    g = jnp.linspace(-0.1, 1.1, 25)
+    x = jnp.stack(jnp.meshgrid(g, g), -1).reshape(-1, 2)
+    rng = np.random.default_rng(0)
+    for density in (0.15, 0.3, 0.6):
+        bits = rng.random(cands.num_genes) < density
+        reduced, rparams = cands.reduced_system(bits, params)
+        got = fj.evaluate(cands.system, cands.candidate_params(bits, params), x)
+        want = fj.evaluate(reduced, rparams, x)
+        np.testing.assert_allclose(np.asarray(got), np.asarray(want), atol=3e-6)
+    if kind == "sugeno":  # a merge of constants keeps the one nearest their mean
+        table = cands.table(jnp.zeros(cands.num_genes).at[1:3].set(1), params)
+        assert int(table[0, 0]) == 2  # mean(0.1, 0.9) = 0.5: nearer 0.9 than 0.1
+
+
 def test_candidates_refuse_what_they_cannot_reproduce():
     from dataclasses import replace
 
-    with pytest.raises(ValueError, match="max aggregation"):
-        rulebase.candidates(replace(SYSTEM, aggregation="sum"))
+    ranked = replace(SYSTEM, activation=Activation("highest", rules=2))
+    with pytest.raises(ValueError, match="picks rules by rank"):
+        rulebase.candidates(ranked)
+    with pytest.raises(ValueError, match="divides by the sum"):
+        rulebase.candidates(replace(SYSTEM, activation=Activation("proportional")))
+    linear = _reducible_system("sugeno")
+    v = linear.outputs[0]
+    linear = replace(
+        linear,
+        outputs=(
+            replace(v, terms=(fj.Term("A", "linear", (1.0, 1.0, 0.0)), *v.terms[1:])),
+            linear.outputs[1],
+        ),
+    )
+    with pytest.raises(ValueError, match="only a constant has one"):
+        rulebase.candidates(linear)
     odd = replace(SYSTEM, rules=(fj.parse_rule("if e_d is ZD then V is ZS"),))
     with pytest.raises(ValueError, match="not a candidate rule"):
         CANDS.chromosome_of(odd)

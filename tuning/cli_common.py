@@ -183,6 +183,16 @@ def load_system(path: str):
         raise UsageError(f"--fis {path}: {_one_line(e)}") from None
 
 
+def check_ga(a, system) -> None:
+    """Refuse ``--ga`` for a system whose rule base the GA cannot reduce exactly
+    (``tuning.rulebase.unreducible``), before any work."""
+    from .rulebase import unreducible
+
+    reason = unreducible(system) if a.ga else None
+    if reason is not None:
+        raise UsageError(f"--ga: rule-base reduction: {reason}")
+
+
 def search_space(system, params, a):
     from .system_space import search_space as build
 

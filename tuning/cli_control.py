@@ -75,6 +75,7 @@ def run(argv=None) -> dict:
     common.check_tuning_options(a)
     common.initialise_distributed(a)
     system, params = common.load_system(a.fis)
+    common.check_ga(a, system)
     cost = make_cost(a, system)
     space = common.search_space(system, params, a)
     result = tune(space, cost, **common.tune_options(a))

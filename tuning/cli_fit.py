@@ -117,6 +117,7 @@ def run(argv=None) -> dict:
     if not 0 <= a.validation < 1:
         raise UsageError(f"--validation must be in [0, 1), got {a.validation}")
     system, params = common.load_system(a.fis)
+    common.check_ga(a, system)
     x, y = read_csv(a.data, system)
     try:
         train, val = split(x, y, a.validation, jax.random.key(a.seed))

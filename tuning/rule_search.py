@@ -1,4 +1,5 @@
-"""The GA stage of ``tune``: which rules to keep (Section 3.2, for any Mamdani cost).
+"""The GA stage of ``tune``: which rules to keep (Section 3.2, for a Mamdani or a
+Takagi-Sugeno system with constant consequents; ``tuning.rulebase.unreducible``).
 
 ``RuleSearch`` holds the GA's settings; for a cost that knows its system (a
 ``tuning.DataCost``, or any cost with ``system`` and ``with_system``) it builds the
@@ -109,16 +110,25 @@ class RuleSearch:
             k: float(v) if isinstance(v, float) else v for k, v in asdict(self).items()
         }
 
+    def check(self, cost):
+        """Raise the ``ValueError`` that ``problem`` would raise for ``cost`` (called
+        before the stages before it, so that they are not run for nothing)."""
+        system = getattr(cost, "system", None)
+        if system is None or not hasattr(cost, "with_system"):
+            raise ValueError("the GA stage needs a cost with system and with_system")
+        reason = rulebase.unreducible(system)
+        if reason is not None:
+            raise ValueError(f"rule-base reduction: {reason}")
+        return system
+
     def problem(self, cost, params):
         """``(fitness, seed chromosome or None)`` for ``cost`` at ``params``.
 
         Raises:
             ValueError: a cost without a system, or a system whose rule base the
-                GA cannot reduce (not Mamdani with max aggregation).
+                GA cannot reduce exactly (``rulebase.unreducible``).
         """
-        system = getattr(cost, "system", None)
-        if system is None or not hasattr(cost, "with_system"):
-            raise ValueError("the GA stage needs a cost with system and with_system")
+        system = self.check(cost)
         cands = rulebase.candidates(system)
         try:
             seed = cands.chromosome_of(system)

@@ -20,9 +20,13 @@ A rule with no consequent on any output is removed; the others are *active*.
 To evaluate a whole population of chromosomes in one vmapped call, the candidate
 system (``RuleCandidates.system``) has one single-output rule per candidate rule,
 output and term, and a chromosome becomes 0/1 rule weights (the merged consequent
-of each rule and output gets weight 1). With max aggregation (the paper's) this
+of each rule and output gets weight 1). A rule of weight 0 adds nothing (for any
+implication and aggregation, and in a Takagi-Sugeno weighted average), so this
 system gives exactly the same outputs as the reduced rule base
-(``reduced_system``), which is an ordinary, smaller ``fuzzyjax.FuzzySystem``.
+(``reduced_system``), which is an ordinary, smaller ``fuzzyjax.FuzzySystem``
+(``unreducible`` names the systems where that fails: activations that pick rules by
+rank or divide by the strengths' sum, Takagi-Sugeno consequents other than
+constants, whose values are their centres).
 
 ``holes`` lists the cells of the input term grid where a rule base fires no rule for
 an output (there the output is its default): what a reduction selected on some
@@ -65,6 +69,8 @@ def term_centres(variable, block: dict, samples: int = 2001):
         p = jnp.asarray(block[t.name])
         if t.shape == "triangle":
             c = p[1]
+        elif t.shape == "constant":  # (a Takagi-Sugeno consequent)
+            c = p[0]
         elif t.shape == "trapezoid":
             c = 0.5 * (jnp.clip(p[1], lo, hi) + jnp.clip(p[2], lo, hi))
         else:
@@ -253,19 +259,53 @@ class RuleCandidates:
         return system, fj.Params(params.inputs, params.outputs, weights)
 
 
+# Activations under which a rule of weight 0 adds nothing: the others pick rules by
+# rank, where such a rule would take a place, or divide by the sum of every rule's
+# strength, which counts a rule of two outputs twice in the candidate system.
+ACTIVATIONS = ("general", "threshold")
+
+
+def unreducible(system: fj.FuzzySystem) -> str | None:
+    """Why the candidate system cannot reproduce ``system``'s reduced rule bases
+    exactly, or ``None`` where it can.
+
+    A candidate rule of weight 0 fires with strength 0, and adds nothing: every
+    implication (a t-norm) of 0 is 0 and every aggregation (an s-norm) has 0 as its
+    identity; in a Takagi-Sugeno system its strength is 0 in both sums of the
+    weighted average. A Takagi-Sugeno output's consequents must be constants, whose
+    values are their centres for the merge rule.
+    """
+    method = system.activation.method
+    if method not in ACTIVATIONS:
+        why = (
+            "divides by the sum of the strengths, which the candidate rules (one "
+            "per output) change"
+            if method == "proportional"
+            else "picks rules by rank, where a rule of weight 0 would take a place"
+        )
+        return f"activation {method!r} {why} (supported: {', '.join(ACTIVATIONS)})"
+    if system.kind == "sugeno":
+        for v in system.outputs:
+            odd = [t.label for t in v.terms if t.shape != "constant"]
+            if odd:
+                return (
+                    f"output {v.label!r} has consequents that are not constants "
+                    f"({', '.join(map(repr, odd))}): merging consequents takes their "
+                    "centres, and only a constant has one"
+                )
+    return None
+
+
 def candidates(system: fj.FuzzySystem) -> RuleCandidates:
     """The candidate rules of ``system``'s variables (all input term combinations).
 
     Raises:
-        ValueError: for a system that is not Mamdani with ``max`` aggregation
-            (where 0/1 weights of single-output rules would not reproduce the
-            reduced rule base exactly).
+        ValueError: for a system whose reduced rule bases 0/1 weights of
+            single-output rules would not reproduce exactly (``unreducible``).
     """
-    if system.kind != "mamdani" or system.aggregation != "max":
-        raise ValueError(
-            "rule-base reduction needs a Mamdani system with max aggregation, got "
-            f"{system.kind} with {system.aggregation}"
-        )
+    reason = unreducible(system)
+    if reason is not None:
+        raise ValueError(f"rule-base reduction: {reason}")
     antecedents = tuple(itertools.product(*(v.term_names for v in system.inputs)))
     rules = []
     for a in antecedents:

@@ -257,6 +257,8 @@ def tune(
     if validation is not None:
         _check_scalar("validation", SpaceCost(space, validation, False), space)
     ckpt.check_path(checkpoint)
+    if ga is not None and hasattr(ga, "check"):
+        ga.check(cost)  # (before the swarm, not after it)
     initial_name, initial, initial_cost = initial, None, None
     if initial_name is not None:
         initial = jnp.asarray(space.point(initial_name), dtype)
