@@ -22,6 +22,11 @@ def read(text: str) -> dict:
         line = raw.strip()
         if not line or line[0] in "%#":
             continue
+        # readfis evaluates a line as MATLAB code: a comment after '%' outside
+        # quotes, and a ';' ending the statement, change nothing.
+        line = re.match(r"((?:[^'%]|'[^']*')*)", line).group(1).strip().rstrip("; ")
+        if not line:
+            continue
         m = re.fullmatch(r"\[(\w+?)(\d*)\]", line)
         if m:
             current = (m.group(1).lower(), int(m.group(2) or 0))

@@ -168,6 +168,19 @@ def test_a_row_may_end_in_a_semicolon_as_matlab_evaluates_it(old, new):
     assert "is not a number" in e.reason
 
 
+def test_lines_may_end_in_a_semicolon_as_matlab_evaluates_them():
+    """readfis evaluates each line as MATLAB code: ``Range=[0 10];``, ``[Output1];``
+    and ``1 1, 1 (1) : 2;`` (before a comment too) read as without the ';'."""
+    want, _ = fisio.loads(HAND_WRITTEN_MAMDANI)
+    ended = "\n".join(
+        line if not line.strip() or line.lstrip()[0] in "%#" else line + ";"
+        for line in HAND_WRITTEN_MAMDANI.splitlines()
+    )
+    assert ended.count(";") > 30
+    assert fisio.loads(ended)[0] == want
+    assert fisio.loads(ended.replace("[Rules];", "[Rules]; % the rules"))[0] == want
+
+
 # ------------------------------------------------------------------------ bad input
 def error_of(text) -> FormatError:
     with pytest.raises(FormatError) as info:

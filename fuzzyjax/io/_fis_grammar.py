@@ -111,6 +111,9 @@ class _Grammar:
                         self.grid_options[key.strip().lower()] = value.strip()
                 continue
             line = strip_comment(line, "%").strip(_SPACE)  # a trailing comment
+            # readfis evaluates each line as MATLAB code, where a statement may end
+            # in ';' ("Range=[0 10];", "[Output1];", "1 1, 1 (1) : 2;").
+            line = line.rstrip(";" + _SPACE)
             if not line:
                 continue
             m = _SECTION.match(line)

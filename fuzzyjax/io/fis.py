@@ -48,8 +48,8 @@ negative index = NOT), a comma, one index per output (``0`` = no consequent), th
 in parentheses and the connective (``: 1`` AND, ``: 2`` OR). As in ``readfis``, the
 punctuation ``, : ( )`` only separates: the numbers are read in order, so
 ``1 1 1 (1) : 2`` and ``1 1 1 1 2`` are the rule above (a comma elsewhere than after
-the inputs gives a ``FisWarning``). A bracketed row may end in ``;`` (``[0 10;]``), as
-MATLAB evaluates it. Lines starting with ``%`` or ``#`` are comments; blank lines and
+the inputs gives a ``FisWarning``). A bracketed row may end in ``;`` (``[0 10;]``),
+and so may a line (``Range=[0 10];``, ``[Output1];``), as MATLAB evaluates them. Lines starting with ``%`` or ``#`` are comments; blank lines and
 spaces around ``=``, ``:`` and ``,`` are free.
 
 Membership functions and their parameters (MATLAB's order -> ours, see
