@@ -29,22 +29,28 @@ def read(text: str) -> dict:
             continue
         m = re.fullmatch(r"\[(\w+?)(\d*)\]", line)
         if m:
-            current = (m.group(1).lower(), int(m.group(2) or 0))
-            sections[current] = {}
+            # readfis numbers the [Input] ([Output]) sections in the order they
+            # appear, and their MF lines too, whatever numbers they carry.
+            kind = m.group(1).lower()
+            current = (kind, sum(k == kind for k, _ in sections) + bool(m.group(2)))
+            sections[current] = {"mfs": []}
             continue
         if current[0] == "rules":
             nums = [float(v) for v in re.findall(r"-?\d+(?:\.\d*)?(?:e-?\d+)?", line)]
             rules.append(nums)
             continue
         key, _, value = line.partition("=")
+        if re.fullmatch(r"mf\d+", key.strip().lower()):
+            sections[current]["mfs"].append(value.strip())
+            continue
         sections[current][key.strip().lower()] = value.strip()
     system = sections[("system", 0)]
 
     def variable(kind, i):
         s = sections[(kind, i)]
         mfs = []
-        for k in range(1, int(s["nummfs"]) + 1):
-            m = re.fullmatch(r"'(.*)'\s*:\s*'(\w+)'\s*,\s*\[(.*)\]", s[f"mf{k}"])
+        for k in range(int(s["nummfs"])):
+            m = re.fullmatch(r"'(.*)'\s*:\s*'(\w+)'\s*,\s*\[(.*)\]", s["mfs"][k])
             params = [float(v) for v in m.group(3).replace(",", " ").split()]
             mfs.append((m.group(2).lower(), np.array(params)))
         lo, hi = (float(v) for v in s["range"].strip("[]").replace(",", " ").split())
@@ -52,7 +58,9 @@ def read(text: str) -> dict:
 
     n_in, n_out = int(system["numinputs"]), int(system["numoutputs"])
     return {
-        "system": {k: v.strip("'").lower() for k, v in system.items()},
+        "system": {
+            k: v.strip("'").lower() for k, v in system.items() if k != "mfs"
+        },
         "inputs": [variable("input", i) for i in range(1, n_in + 1)],
         "outputs": [variable("output", i) for i in range(1, n_out + 1)],
         "rules": rules,

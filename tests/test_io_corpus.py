@@ -55,12 +55,15 @@ def test_file_loads_and_agrees_with_matlab_semantics(row):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         system, _ = load_fis(path)
-    # A well-formed file loads without a guess; one with no rules says so, and one
-    # written by an older MATLAB that padded parameter vectors with zeros.
+    # A well-formed file loads without a guess; one with no rules says so, one
+    # written by an older MATLAB that padded parameter vectors with zeros, and one
+    # edited by hand: numbers of sections or MF lines out of file order (readfis
+    # reads them in order), NumRules other than the rules present.
     said = [str(w.message) for w in caught]
     assert ("has no rules" in " ".join(said)) == (not system.rules)
+    allowed = ("no rules", "older MATLAB's padding", "order", "rules are used")
     for message in said:
-        assert "has no rules" in message or "older MATLAB's padding" in message
+        assert any(a in message for a in allowed), message
     x = inputs_of(system)
     want = evalfis(read(path.read_text(encoding="utf-8")), x)
     span = np.array([v.universe[1] - v.universe[0] for v in system.outputs])

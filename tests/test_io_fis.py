@@ -168,6 +168,25 @@ def test_a_row_may_end_in_a_semicolon_as_matlab_evaluates_it(old, new):
     assert "is not a number" in e.reason
 
 
+def test_sections_and_mf_lines_are_numbered_in_file_order_as_readfis_does():
+    """readfis takes the k-th [Input...] section as input k and the k-th MF line of
+    a section as MF k, whatever numbers they carry (with a warning here)."""
+    want, _ = fisio.loads(HAND_WRITTEN_MAMDANI)
+    renumbered = (
+        HAND_WRITTEN_MAMDANI.replace("MF2='good'", "MF3='good'")
+        .replace("MF3='excellent'", "MF2='excellent'")
+        .replace("[Input2]", "[Input1]")
+    )
+    with pytest.warns(fisio.FisWarning) as caught:
+        got, _ = fisio.loads(renumbered)
+    assert got == want
+    said = [str(w.message) for w in caught]
+    assert len(said) == 3
+    assert "MF3 is membership function 2 of its section in line order" in said[0]
+    assert "[Input1] is input section 2 in file order" in said[2]
+    assert "read as [Input2]" in said[2]
+
+
 def test_lines_may_end_in_a_semicolon_as_matlab_evaluates_them():
     """readfis evaluates each line as MATLAB code: ``Range=[0 10];``, ``[Output1];``
     and ``1 1, 1 (1) : 2;`` (before a comment too) read as without the ';'."""

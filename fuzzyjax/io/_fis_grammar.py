@@ -54,8 +54,12 @@ class _Grammar:
     def fail(self, line, reason):
         raise FormatError(self.source, line, reason)
 
-    def warn(self, line, reason):
-        warnings.warn(f"{self.source}, line {line}: {reason}", FisWarning, stacklevel=5)
+    def warn(self, line, reason, depth: int = 0):
+        """A ``FisWarning`` pointing at the caller of ``load_fis`` (``depth``: the
+        calls between the one reading a section and this one)."""
+        warnings.warn(
+            f"{self.source}, line {line}: {reason}", FisWarning, stacklevel=5 + depth
+        )
 
     def fail_end(self, reason):
         raise FormatError(
@@ -127,7 +131,10 @@ class _Grammar:
                     )
                 if (name in ("input", "output")) != bool(index):
                     self.fail(n, f"cannot read section header {line!r}")
-                current = _Section(name, int(index or 0), n, last_line=n)
+                index = int(index or 0)
+                if index:
+                    index = self._in_file_order(n, line, name, index)
+                current = _Section(name, index, n, last_line=n)
                 seen = self.by_key.get((current.name, current.index))
                 if seen is not None:
                     self.fail(n, f"section {line} repeats line {seen.line}")
@@ -144,12 +151,41 @@ class _Grammar:
             if not m:
                 self.fail(n, f"expected 'Key=value', got {line!r}")
             key = m.group(1).lower()
+            if current.index and re.fullmatch(r"mf\d+", key):
+                key = self._mf_in_file_order(n, current, m.group(1))
             if key in current.keys:
                 self.fail(
                     n,
                     f"{m.group(1)} repeats line {current.keys[key][1]} in its section",
                 )
             current.keys[key] = (m.group(2).strip(_SPACE), n)
+
+    def _in_file_order(self, n: int, header: str, name: str, index: int) -> int:
+        """The index of section ``[NameK]`` (line ``n``): readfis numbers the input
+        (output) sections in the order they appear, whatever number they carry."""
+        order = 1 + sum(x.name == name for x in self.sections)
+        if order != index:
+            self.warn(
+                n,
+                f"{header} is {name} section {order} in file order; readfis numbers "
+                f"sections in the order they appear, so it is read as "
+                f"[{name.title()}{order}]",
+                depth=1,
+            )
+        return order
+
+    def _mf_in_file_order(self, n: int, s: _Section, key: str) -> str:
+        """The key of line ``n``'s ``MFk`` in section ``s``: readfis reads a
+        variable's membership functions in line order, whatever number they carry."""
+        order = 1 + sum(re.fullmatch(r"mf\d+", k) is not None for k in s.keys)
+        if key.lower() != f"mf{order}":
+            self.warn(
+                n,
+                f"{key} is membership function {order} of its section in line order; "
+                f"readfis numbers them in line order, so it is read as MF{order}",
+                depth=1,
+            )
+        return f"mf{order}"
 
     def section(self, name, index=0) -> _Section | None:
         return self.by_key.get((name, index))

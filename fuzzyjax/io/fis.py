@@ -49,7 +49,10 @@ in parentheses and the connective (``: 1`` AND, ``: 2`` OR). As in ``readfis``, 
 punctuation ``, : ( )`` only separates: the numbers are read in order, so
 ``1 1 1 (1) : 2`` and ``1 1 1 1 2`` are the rule above (a comma elsewhere than after
 the inputs gives a ``FisWarning``). A bracketed row may end in ``;`` (``[0 10;]``),
-and so may a line (``Range=[0 10];``, ``[Output1];``), as MATLAB evaluates them. Lines starting with ``%`` or ``#`` are comments; blank lines and
+and so may a line (``Range=[0 10];``, ``[Output1];``), as MATLAB evaluates them.
+As in ``readfis``, the k-th ``[Input...]`` (``[Output...]``) section is input (output)
+k and the k-th MF line of a section is its MF k, whatever numbers they carry; where
+the numbers differ from that order (a hand-edited file) a ``FisWarning`` says so. Lines starting with ``%`` or ``#`` are comments; blank lines and
 spaces around ``=``, ``:`` and ``,`` are free.
 
 Membership functions and their parameters (MATLAB's order -> ours, see
