@@ -2,8 +2,9 @@
 ``tests/corpus/MANIFEST.csv``): each well-formed one loads and agrees with an
 independent evaluation with MATLAB's semantics (``tests/matlab_reference.py``: its
 own reader, MATLAB's membership functions, ``evalfis``'s 101-point grid) within 1e-6
-of each output's range in float64 and 1 % in float32; each malformed one is refused
-with its file and line."""
+of each output's range (or of its largest value, where the outputs lie far outside
+the range) in float64 and 1 % in float32; each malformed one is refused with its file
+and line."""
 
 from __future__ import annotations
 
@@ -66,7 +67,11 @@ def test_file_loads_and_agrees_with_matlab_semantics(row):
         assert any(a in message for a in allowed), message
     x = inputs_of(system)
     want = evalfis(read(path.read_text(encoding="utf-8")), x)
+    # Each output's range, or its largest magnitude where the outputs lie far
+    # outside it (an ANFIS model's linear consequents; an output Range=[0 0]).
     span = np.array([v.universe[1] - v.universe[0] for v in system.outputs])
+    span = np.maximum(span, np.abs(want).max(axis=0, initial=0.0))
+    span = np.where(span > 0, span, 1.0)
     with jax.enable_x64(True):
         got64 = np.asarray(
             fj.evaluate(system, system.init_params(jnp.float64), jnp.asarray(x))
