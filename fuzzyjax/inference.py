@@ -41,7 +41,16 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from . import aggregation, firing, gathered, log_firing, prepared, sugeno, tabulated
+from . import (
+    aggregation,
+    firing,
+    gathered,
+    log_firing,
+    prepared,
+    sugeno,
+    tabulated,
+    underflow,
+)
 from . import closed_form as cf
 from . import defuzzify as dz
 from . import operators as op
@@ -236,6 +245,8 @@ def _evaluate_rows(system, params, x, closed=True, previous=None, degrees=None):
             )
         else:
             value = _grid_output(system, params, acts[o], sets[o], o=o, dtype=x.dtype)
+        if underflow.applies(system, o, x.dtype):  # (rules firing below the range)
+            value = underflow.where_underflowed(system, params, x, o, acts[o], value)
         if previous is not None:
             fired.append(~dz.is_empty(jnp.sum(acts[o], axis=-1)))
             if system.lock_previous[o]:  # (the outputs after it read the kept one)

@@ -61,11 +61,14 @@ def _safe_log_bwd(v, cotangent):
 safe_log.defvjp(_safe_log_fwd, _safe_log_bwd)
 
 
-def log_strengths(system: FuzzySystem, inputs: dict, weights, x):
+def log_strengths(
+    system: FuzzySystem, inputs: dict, weights, x, conjunction: str = "product"
+):
     """``(log strength, fired)`` of every rule, each shape ``(B, R)``.
 
-    For AND rules the sum of the logs of the clauses' degrees (``1 - d`` for NOT) and
-    of the weight, each rule's clauses gathered from ``gathered.side_by_side``; for OR
+    For AND rules the sum (``conjunction="min"``: the minimum) of the logs of the
+    clauses' degrees (``1 - d`` for NOT), plus the log of the weight, each rule's
+    clauses gathered from ``gathered.side_by_side``; for OR
     rules the log of ``gathered.rule_strengths``. ``fired`` is false where a degree
     (or the weight) is 0 or the rule tests a NaN input (whose degrees, negated or
     not, are 0); there the log is 0 and means nothing.
@@ -79,7 +82,10 @@ def log_strengths(system: FuzzySystem, inputs: dict, weights, x):
     for c in range(columns.shape[1]):
         column = jnp.asarray(columns[:, c])
         term, hit = jnp.take(logs, column, axis=1), jnp.take(positive, column, axis=1)
-        total = term if total is None else total + term
+        if total is None:
+            total = term
+        else:
+            total = jnp.minimum(total, term) if conjunction == "min" else total + term
         fired = hit if fired is None else fired & hit
     w = clipped_weights(weights)
     total, fired = total + safe_log(w), fired & (w > 0)

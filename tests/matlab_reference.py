@@ -58,9 +58,7 @@ def read(text: str) -> dict:
 
     n_in, n_out = int(system["numinputs"]), int(system["numoutputs"])
     return {
-        "system": {
-            k: v.strip("'").lower() for k, v in system.items() if k != "mfs"
-        },
+        "system": {k: v.strip("'").lower() for k, v in system.items() if k != "mfs"},
         "inputs": [variable("input", i) for i in range(1, n_in + 1)],
         "outputs": [variable("output", i) for i in range(1, n_out + 1)],
         "rules": rules,

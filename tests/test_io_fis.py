@@ -137,7 +137,8 @@ def test_hand_written_sugeno_file_loads():
 
 
 @pytest.mark.parametrize(
-    "rule", ["1 1 1 1 2", "1 1 1 (1) : 2", "1 1 1 (1): 2", "1 1, 1 (1) 2", "1 1 1 (1) :2"]
+    "rule",
+    ["1 1 1 1 2", "1 1 1 (1) : 2", "1 1 1 (1): 2", "1 1, 1 (1) 2", "1 1 1 (1) :2"],
 )
 def test_rules_read_as_readfis_reads_them_without_the_comma(rule):
     """readfis blanks the punctuation , # : ( ) of a rule and reads the numbers in

@@ -92,8 +92,7 @@ def _rule(rng, line: str) -> str:
         return f"{' '.join(ins)} {' '.join(outs)} ({w}) : {conn[0]}"
     s = [_space(rng) for _ in range(5)]
     return (
-        f"{' '.join(ins)}{s[0]},{s[1]}{' '.join(outs)}{s[2]}({w}){s[3]}:{s[4]}"
-        f"{conn[0]}"
+        f"{' '.join(ins)}{s[0]},{s[1]}{' '.join(outs)}{s[2]}({w}){s[3]}:{s[4]}{conn[0]}"
     )
 
 

@@ -286,12 +286,15 @@ def unreducible(system: fj.FuzzySystem) -> str | None:
         return f"activation {method!r} {why} (supported: {', '.join(ACTIVATIONS)})"
     if system.kind == "sugeno":
         for v in system.outputs:
-            odd = [t.label for t in v.terms if t.shape != "constant"]
+            odd = [repr(t.label) for t in v.terms if t.shape != "constant"]
             if odd:
+                named = ", ".join(odd[:3]) + (
+                    f" and {len(odd) - 3} more" if len(odd) > 3 else ""
+                )
                 return (
                     f"output {v.label!r} has consequents that are not constants "
-                    f"({', '.join(map(repr, odd))}): merging consequents takes their "
-                    "centres, and only a constant has one"
+                    f"({named}): merging consequents takes their centres, and only "
+                    "a constant has one"
                 )
     return None
 

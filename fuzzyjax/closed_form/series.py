@@ -170,11 +170,17 @@ def grid_sums(grid: Grid, tent: Tent):
     # ends move with the activations and are estimated, except at a vertical edge,
     # where they are the feet. Counts are floats (exact below 2^24 points).
     ka, kd = _count(grid, a, False), _count(grid, d, True)
+    # A sloped flank's foot is 0 and never on the top, also where a tiny height
+    # puts the top's end on the foot (b = a + width * height rounds to a).
     kb = jnp.where(
-        tent.width_r > 0, _count(grid, b, True, False), _count(grid, a, True)
+        tent.width_r > 0,
+        jnp.maximum(_count(grid, b, True, False), ka),
+        _count(grid, a, True),
     )
     kc = jnp.where(
-        tent.width_f > 0, _count(grid, c, False, False), _count(grid, d, False)
+        tent.width_f > 0,
+        jnp.minimum(_count(grid, c, False, False), kd),
+        _count(grid, d, False),
     )
     step, ref = grid.step, grid.ref
     n_r, n_t, n_f = (

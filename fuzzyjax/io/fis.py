@@ -52,8 +52,9 @@ the inputs gives a ``FisWarning``). A bracketed row may end in ``;`` (``[0 10;]`
 and so may a line (``Range=[0 10];``, ``[Output1];``), as MATLAB evaluates them.
 As in ``readfis``, the k-th ``[Input...]`` (``[Output...]``) section is input (output)
 k and the k-th MF line of a section is its MF k, whatever numbers they carry; where
-the numbers differ from that order (a hand-edited file) a ``FisWarning`` says so. Lines starting with ``%`` or ``#`` are comments; blank lines and
-spaces around ``=``, ``:`` and ``,`` are free.
+the numbers differ from that order (a hand-edited file) a ``FisWarning`` says so.
+Lines starting with ``%`` or ``#`` are comments; blank lines and spaces around ``=``,
+``:`` and ``,`` are free.
 
 Membership functions and their parameters (MATLAB's order -> ours, see
 ``fuzzyjax.membership``): ``trimf [a b c]`` and ``trapmf [a b c d]`` as they are,
