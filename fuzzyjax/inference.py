@@ -41,19 +41,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from . import (
-    aggregation,
-    firing,
-    gathered,
-    log_firing,
-    prepared,
-    sugeno,
-    tabulated,
-    underflow,
-)
+from . import aggregation, firing, gathered, log_firing, prepared, sugeno, tabulated
 from . import closed_form as cf
 from . import defuzzify as dz
 from . import operators as op
+from . import underflow as uf
 from .norms import SNORMS, TNORMS
 from .saturate import saturated
 from .system import FuzzySystem, Params
@@ -245,8 +237,8 @@ def _evaluate_rows(system, params, x, closed=True, previous=None, degrees=None):
             )
         else:
             value = _grid_output(system, params, acts[o], sets[o], o=o, dtype=x.dtype)
-        if underflow.applies(system, o, x.dtype):  # (rules firing below the range)
-            value = underflow.where_underflowed(system, params, x, o, acts[o], value)
+        if uf.applies(system, o, x.dtype):  # (rules firing below the range)
+            value = uf.where_underflowed(system, params, x, o, acts[o], value)
         if previous is not None:
             fired.append(~dz.is_empty(jnp.sum(acts[o], axis=-1)))
             if system.lock_previous[o]:  # (the outputs after it read the kept one)

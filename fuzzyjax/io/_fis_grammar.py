@@ -190,6 +190,42 @@ class _Grammar:
     def section(self, name, index=0) -> _Section | None:
         return self.by_key.get((name, index))
 
+    def rule_numbers(self, text: str, line: int, n_in: int, n_out: int):
+        """``(inputs, outputs, [weight], [connective])`` of a rule line: by its
+        punctuation, else as ``readfis`` reads it (the numbers in order)."""
+        m = _RULE.match(text)
+        if m:
+            ins = self.numbers(m.group(1), line, "rule")
+            outs = self.numbers(m.group(2), line, "rule")
+            weight = self.numbers(m.group(3), line, "rule weight")
+            conn = self.numbers(m.group(4), line, "rule connective")
+            if len(weight) != 1 or len(conn) != 1:
+                self.fail(line, "expected one weight in (...) and one connective")
+        if not m or len(ins) != n_in or len(outs) != n_out:
+            # MATLAB's readfis blanks the punctuation , # : ( ) and reads the
+            # numbers in order: inputs, outputs, weight, connective.
+            values = self.numbers(_RULE_PUNCTUATION.sub(" ", text), line, "rule")
+            if len(values) != n_in + n_out + 2:
+                self.fail(
+                    line,
+                    f"a rule needs {n_in} input and {n_out} output indices, got "
+                    f"{len(ins)} and {len(outs)}"
+                    if m
+                    else f"expected a rule 'i1 ... i{n_in}, o1 ... o{n_out} (weight)"
+                    f" : 1|2', got {text!r}",
+                )
+            if m:
+                self.warn(
+                    line,
+                    f"the comma stands after index {len(ins)}, not {n_in}; the "
+                    "indices are read in order (inputs, outputs), as MATLAB's "
+                    "readfis reads them",
+                    depth=2,  # (rule_numbers <- rule <- the rules' comprehension)
+                )
+            ins, outs = values[:n_in], values[n_in : n_in + n_out]
+            weight, conn = values[-2:-1], values[-1:]
+        return ins, outs, weight, conn
+
     # ----------------------------------------------------------------- values
     def required(self, s: _Section, key: str, label: str):
         if key not in s.keys:

@@ -25,7 +25,7 @@ from ._fis_format import (
     MATLAB_RESOLUTION,
     key_name,
 )
-from ._fis_grammar import _MF_VALUE, _RULE, _RULE_PUNCTUATION, _Grammar, _Section
+from ._fis_grammar import _MF_VALUE, _Grammar, _Section
 from .common import (
     carried_hedges,
     first_repeat,
@@ -151,36 +151,7 @@ class _Reader(_Grammar):
 
     def rule(self, line, text, inputs, outputs, kind) -> Rule:
         n_in, n_out = len(inputs), len(outputs)
-        m = _RULE.match(text)
-        if m:
-            ins = self.numbers(m.group(1), line, "rule")
-            outs = self.numbers(m.group(2), line, "rule")
-            weight = self.numbers(m.group(3), line, "rule weight")
-            conn = self.numbers(m.group(4), line, "rule connective")
-            if len(weight) != 1 or len(conn) != 1:
-                self.fail(line, "expected one weight in (...) and one connective")
-        if not m or len(ins) != n_in or len(outs) != n_out:
-            # MATLAB's readfis blanks the punctuation , # : ( ) and reads the
-            # numbers in order: inputs, outputs, weight, connective.
-            values = self.numbers(_RULE_PUNCTUATION.sub(" ", text), line, "rule")
-            if len(values) != n_in + n_out + 2:
-                self.fail(
-                    line,
-                    f"a rule needs {n_in} input and {n_out} output indices, got "
-                    f"{len(ins)} and {len(outs)}"
-                    if m
-                    else f"expected a rule 'i1 ... i{n_in}, o1 ... o{n_out} (weight)"
-                    f" : 1|2', got {text!r}",
-                )
-            if m:
-                self.warn(
-                    line,
-                    f"the comma stands after index {len(ins)}, not {n_in}; the "
-                    "indices are read in order (inputs, outputs), as MATLAB's "
-                    "readfis reads them",
-                )
-            ins, outs = values[:n_in], values[n_in : n_in + n_out]
-            weight, conn = values[-2:-1], values[-1:]
+        ins, outs, weight, conn = self.rule_numbers(text, line, n_in, n_out)
         antecedent, consequent, hedges, conclusion_hedges = [], [], [], []
         for v, x in zip(inputs, ins, strict=True):
             k, h = self.index(x, line, v)
