@@ -36,7 +36,7 @@ def bench(n_mfs: int = 40_000, n_inputs: int = 10_000) -> dict:
     for label, shape in (("mfs", (1, n_mfs)), ("inputs", (n_inputs, 1))):
         text = fis_text(*shape)
         t0 = time.perf_counter()
-        system = _Reader(text_of(text, "<large>"), "<large>").system(None, None)
+        system, _ = _Reader(text_of(text, "<large>"), "<large>").system(None, None)
         t1 = time.perf_counter()
         system.init_params()
         t2 = time.perf_counter()
