@@ -38,6 +38,7 @@ class _Section:
     keys: dict = field(default_factory=dict)  # lower key -> (value, line)
     rows: list = field(default_factory=list)  # (line, text) for [Rules]
     last_line: int = 0
+    mfs: int = 0  # MF lines read so far (readfis numbers them in line order)
 
 
 class _Grammar:
@@ -50,6 +51,7 @@ class _Grammar:
         self.sections: list[_Section] = []
         self.by_key: dict[tuple[str, int], _Section] = {}
         self.grid_options: dict[str, str] = {}
+        self.counts: dict[str, int] = {}  # sections of each name read so far
 
     def fail(self, line, reason):
         raise FormatError(self.source, line, reason)
@@ -163,7 +165,7 @@ class _Grammar:
     def _in_file_order(self, n: int, header: str, name: str, index: int) -> int:
         """The index of section ``[NameK]`` (line ``n``): readfis numbers the input
         (output) sections in the order they appear, whatever number they carry."""
-        order = 1 + sum(x.name == name for x in self.sections)
+        order = self.counts[name] = self.counts.get(name, 0) + 1
         if order != index:
             self.warn(
                 n,
@@ -177,7 +179,8 @@ class _Grammar:
     def _mf_in_file_order(self, n: int, s: _Section, key: str) -> str:
         """The key of line ``n``'s ``MFk`` in section ``s``: readfis reads a
         variable's membership functions in line order, whatever number they carry."""
-        order = 1 + sum(re.fullmatch(r"mf\d+", k) is not None for k in s.keys)
+        s.mfs += 1
+        order = s.mfs
         if key.lower() != f"mf{order}":
             self.warn(
                 n,
