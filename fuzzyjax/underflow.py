@@ -37,9 +37,10 @@ import math
 import jax
 import jax.numpy as jnp
 import numpy as np
+from jax.scipy.special import logsumexp
 
 from . import defuzzify as dz
-from . import firing, log_firing, tabulated
+from . import firing, log_firing, prepared, tabulated
 from .closed_form.envelope import everywhere
 from .system import FuzzySystem, Params
 
@@ -151,11 +152,7 @@ def _log_sets(system: FuzzySystem, params: Params, o: int, z):
 
 def _combine(values, axis, add: bool):
     """Max or log-sum-exp of logs along ``axis`` (``_negative`` stays far below)."""
-    if not add:
-        return jnp.max(values, axis=axis)
-    peak = jax.lax.stop_gradient(jnp.max(values, axis=axis, keepdims=True))
-    total = jnp.sum(jnp.exp(values - peak), axis=axis)
-    return jnp.squeeze(peak, axis) + jnp.log(total)
+    return logsumexp(values, axis=axis) if add else jnp.max(values, axis=axis)
 
 
 def log_space_output(system: FuzzySystem, params: Params, x, o: int):
@@ -177,8 +174,7 @@ def log_space_output(system: FuzzySystem, params: Params, x, o: int):
         [_combine(strength[:, np.array(rules)], -1, summed) for _, rules in plan],
         axis=-1,
     )  # (B, n_items)
-    z = dz.grid(system.outputs[o].universe, system.resolution_of(o), system.grid)
-    z = z.astype(dtype)
+    z = prepared.output_points(system, o, dtype)
     sets = _log_sets(system, params, o, z)  # (n_items, G)
     a = activation[:, :, None]
     implied = jnp.minimum(a, sets) if system.implication == "min" else a + sets
