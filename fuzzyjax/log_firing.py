@@ -9,12 +9,16 @@ Sugeno weighted average, or a Mamdani system with product implication and max or
 aggregation, whose defuzzifiers are all invariant to it), each output's activations
 are taken relative to the largest one, from the sums of the degrees' logs:
 ``exp(L_r - max L)``, which no number of clauses underflows. A rule counts as not
-firing only where one of its degrees is exactly 0 (or its weight is). Gradients
+firing where one of its degrees is exactly 0 (or its weight is), or where its
+strength is below the smallest positive double (``FLOOR``, ``exp(-744.4)``), as in
+MATLAB's and fuzzylite's doubles, in float32 and float64 alike. Gradients
 stay finite: a log's derivative is bounded at the dtype's largest value, and the
 largest log is held constant (exact, by the invariance).
 """
 
 from __future__ import annotations
+
+import math
 
 import jax
 import jax.numpy as jnp
@@ -25,6 +29,10 @@ from . import side_by_side as table
 from .firing import clipped_weights, items, preaggregates
 from .gathered import LARGE, combine, rule_strengths, side_by_side
 from .system import FuzzySystem
+
+# The log of the smallest positive double (a subnormal number): a rule that fires
+# below it fires with strength 0 in MATLAB's doubles, and here.
+FLOOR = math.log(math.ulp(0.0))
 
 
 def applies(system: FuzzySystem) -> bool:
@@ -71,7 +79,7 @@ def log_strengths(
     clauses gathered from ``gathered.side_by_side``; for OR
     rules the log of ``gathered.rule_strengths``. ``fired`` is false where a degree
     (or the weight) is 0 or the rule tests a NaN input (whose degrees, negated or
-    not, are 0); there the log is 0 and means nothing.
+    not, are 0) or the strength is below ``FLOOR``; there the log means nothing.
     """
     tables = system.tables
     values, columns = side_by_side(system, inputs, x)
@@ -93,7 +101,7 @@ def log_strengths(
         strength = rule_strengths(system, inputs, weights, x)
         total = jnp.where(tables.is_or, safe_log(strength), total)
         fired = jnp.where(tables.is_or, strength > 0, fired)
-    return total, fired
+    return total, fired & (total > FLOOR)
 
 
 def _combine(system: FuzzySystem, o: int, relative):
@@ -171,6 +179,7 @@ def _relative_by_rows(system: FuzzySystem, inputs: dict, weights, x):
             term = jnp.take(logs, jnp.asarray(plan.columns[:, c]), axis=0)
             total = term if total is None else total + term
         total = total + log_w  # -inf: a degree (or the weight) is 0
+        total = jnp.where(total > FLOOR, total, -jnp.inf)  # below a double's range
         if len(arrays) > 1:  # OR rules: the log of their strength
             strength = gathered.fold(
                 system,

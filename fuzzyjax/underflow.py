@@ -60,9 +60,7 @@ THRESHOLD = 2.0**24
 # At most this many items (sets to imply; one per rule where the rules of a set are
 # not combined first): the branch holds every item's implied set on the grid.
 MAX_ITEMS = 256
-# The log of the smallest positive double (a subnormal number): a rule that fires
-# below it fires with strength 0 in MATLAB's doubles, and here.
-FLOOR = math.log(math.ulp(0.0))
+FLOOR = log_firing.FLOOR  # a rule below the smallest positive double does not fire
 
 
 def applies(system: FuzzySystem, o: int, dtype=np.float32) -> bool:
@@ -163,8 +161,8 @@ def log_space_output(system: FuzzySystem, params: Params, x, o: int):
     strength, fired = log_firing.log_strengths(
         system, params.inputs, params.rule_weights, x, system.and_method
     )
-    # As in MATLAB's doubles, a rule below the smallest positive double does not fire.
-    strength = jnp.where(fired & (strength > FLOOR), strength, neg)  # (B, R)
+    # (fired is false below FLOOR: as in MATLAB's doubles)
+    strength = jnp.where(fired, strength, neg)  # (B, R)
     plan = firing.items(system, o)
     add = system.aggregation in SUM_LIKE
     # Rules sharing an item (firing.preaggregates): their maximum, or their sum

@@ -28,7 +28,7 @@ import numpy as np
 import pytest
 from _c_build import build, c_compilers, compilers, flags
 from test_io_fis import FUZZYLITE_ONLY_SHAPES, MATLAB_SHAPES, random_system
-from test_log_firing import anfis
+from test_log_firing import anfis, far_clusters
 from test_oracles import random_spec, to_fuzzyjax
 from test_properties import mixed_system
 
@@ -104,6 +104,7 @@ def _systems():
     # product AND over many inputs: the strengths underflow, the log path decides
     cases["anfis-sugeno"] = anfis("sugeno", n=12)
     cases["anfis-mamdani"] = anfis("mamdani", n=12, n_rules=4, seed=3)
+    cases["far-clusters"] = far_clusters()  # logs below a double's range: no firing
     for kind in ("mamdani", "sugeno"):
         cases[f"unconcluded-{kind}"] = _unconcluded(kind)
         cases[f"lock-range-{kind}"] = _lock_range(kind)
@@ -219,6 +220,7 @@ DOUBLE_NAMES = [
     "sugeno0",
     "oracle1",
     "anfis-sugeno",
+    "far-clusters",
     "fll:mamdani/SimpleDimmer",
     "norms1",
     "norms4",

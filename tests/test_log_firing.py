@@ -103,11 +103,9 @@ def test_gaussian_weight_exp_minus_32_decides_the_output():
         assert float(got[0, 0]) == 7.0
 
 
-def test_gaussian_degrees_below_the_dtype_keep_their_logs():
-    """Every degree far below float32's (and float64's) range, as at a point far from
-    every cluster of a subtractive-clustering ANFIS: the weighted average from the
-    exact logs. Rule 2's log is -0.5 * 39^2 = -760.5 against rule 1's -800, so its
-    weight is exp(39.5) times rule 1's."""
+def far_clusters():
+    """Two product-AND rules on Gaussian clusters at 0 and 1 of [-50, 50]: far from
+    both, every degree is far below float32's (and float64's) range."""
     x = fj.Variable(
         "x",
         (-50.0, 50.0),
@@ -119,7 +117,7 @@ def test_gaussian_degrees_below_the_dtype_keep_their_logs():
         (0.0, 10.0),
         (fj.Term("p", "constant", (2.0,)), fj.Term("q", "constant", (6.0,))),
     )
-    system = fj.FuzzySystem(
+    return fj.FuzzySystem(
         (x, z),
         (y,),
         ("if x is a and z is u then y is p", "if x is b and z is u then y is q"),
@@ -127,16 +125,22 @@ def test_gaussian_degrees_below_the_dtype_keep_their_logs():
         defuzzifier="weighted_average",
         and_method="product",
     )
+
+
+def test_gaussian_degrees_below_the_dtype_keep_their_logs():
+    """Every degree far below float32's range, as at a point far from every cluster
+    of a subtractive-clustering ANFIS: the weighted average from the exact logs.
+    At x = 37 rule 1's log is -0.5 * 37^2 = -684.5 against rule 2's -648, so its
+    weight is exp(-36.5) times rule 2's. As in MATLAB's doubles, a rule below the
+    smallest positive double (log -744.4) does not fire: at x = 39 rule 1's log is
+    -760.5 (rule 2 alone gives 6), at x = 40 both are (the default, 5)."""
+    system = far_clusters()
     assert log_firing.applies(system)
-    r = math.exp(-39.5)  # w1 / w2
-    want = (2.0 * r + 6.0) / (r + 1.0)
-    rows = [[40.0, 0.0], [-39.0, 0.0], [40.0, np.nan], [np.inf, 0.0]]
-    want_rows = [
-        want,
-        (2.0 + 6.0 * math.exp(-39.5)) / (1.0 + math.exp(-39.5)),
-        5.0,
-        5.0,
-    ]
+    r = math.exp(-36.5)  # x = 37: w1 / w2; x = -36 (-648 against -684.5): w2 / w1
+    rows = [[37.0, 0.0], [-36.0, 0.0], [39.0, 0.0], [40.0, 0.0], [37.0, np.nan]]
+    want_rows = [(2 * r + 6) / (r + 1), (2 + 6 * r) / (1 + r), 6.0, 5.0, 5.0]
+    rows.append([np.inf, 0.0])
+    want_rows.append(5.0)
     for dtype, tol in ((jnp.float32, 1e-6), (jnp.float64, 1e-14)):
         with jax.enable_x64(dtype == jnp.float64):
             params = system.init_params(dtype)

@@ -2,7 +2,8 @@
 
 Where ``log_firing.applies`` holds, each output takes its activations from the sums
 of the logs of the clauses' degrees (``NAME_log_strengths``), relative to the largest
-of its rules', as ``fj.evaluate`` does.
+of its rules', as ``fj.evaluate`` does (a rule below ``log_firing.FLOOR`` does not
+fire).
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import firing
+from ..log_firing import FLOOR
 from ..membership import min_width
 from ..side_by_side import LOG_REACH
 from . import _c_names as names
@@ -86,7 +88,10 @@ class LogFiringWriter:
                     f"    logs[{r}] += c > {zero} ? {self._log('c')} : {zero};",
                 ]
             if weights[r] > 0:
-                lines.append(f"    logs[{r}] += {self.lit(np.log(weights[r]))};")
+                lines += [
+                    f"    logs[{r}] += {self.lit(np.log(weights[r]))};",
+                    f"    fired[{r}] = fired[{r}] && logs[{r}] > {self.lit(FLOOR)};",
+                ]
             else:
                 lines.append(f"    fired[{r}] = 0;")
         lines.append("}")
