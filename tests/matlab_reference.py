@@ -8,10 +8,50 @@ defuzzifiers (``defuzz``), the range midpoint where nothing fires."""
 
 from __future__ import annotations
 
+import ast
 import math
+import operator
 import re
 
 import numpy as np
+
+_OPS = {
+    ast.Add: operator.add,
+    ast.Sub: operator.sub,
+    ast.Mult: operator.mul,
+    ast.Div: operator.truediv,
+    ast.Pow: operator.pow,
+}
+_NAMES = {"pi": math.pi, "eps": 2.0**-52, "Inf": math.inf, "inf": math.inf}
+_CALLS = {"sqrt": math.sqrt, "exp": math.exp, "log": math.log, "abs": abs}
+
+
+def _value(node):
+    """A MATLAB numeric expression's value from Python's syntax tree of it."""
+    if isinstance(node, ast.Constant):
+        return float(node.value)
+    if isinstance(node, ast.Name):
+        return _NAMES[node.id]
+    if isinstance(node, ast.UnaryOp):
+        v = _value(node.operand)
+        return -v if isinstance(node.op, ast.USub) else v
+    if isinstance(node, ast.BinOp):
+        return _OPS[type(node.op)](_value(node.left), _value(node.right))
+    if isinstance(node, ast.Call):
+        return _CALLS[node.func.id](_value(node.args[0]))
+    raise ValueError(ast.dump(node))
+
+
+def numbers(text: str) -> list[float]:
+    """The numbers of a row as MATLAB's brackets read them: whitespace around
+    ``* / ^`` and on both sides of ``+ -`` (or after one that follows an operand)
+    does not separate elements."""
+    text = re.sub(r"\s*([*/^])\s*", r"\1", text.strip())
+    text = re.sub(r"(?<=[^\s,])\s*([+-])\s+", r"\1", text)
+    words = re.split(r"[\s,]+", text)
+    return [
+        _value(ast.parse(w.replace("^", "**"), mode="eval").body) for w in words if w
+    ]
 
 
 def read(text: str) -> dict:
@@ -27,13 +67,17 @@ def read(text: str) -> dict:
         line = re.match(r"((?:[^'%]|'[^']*')*)", line).group(1).strip().rstrip("; ")
         if not line:
             continue
-        m = re.fullmatch(r"\[(\w+?)(\d*)\]", line)
+        # (readfis finds a header inside its line, and skips what comes before
+        # [System])
+        m = re.fullmatch(r"[^=']*\[(\w+?)(\d*)\]", line)
         if m:
             # readfis numbers the [Input] ([Output]) sections in the order they
             # appear, and their MF lines too, whatever numbers they carry.
             kind = m.group(1).lower()
             current = (kind, sum(k == kind for k, _ in sections) + bool(m.group(2)))
             sections[current] = {"mfs": []}
+            continue
+        if current is None:
             continue
         if current[0] == "rules":
             nums = [float(v) for v in re.findall(r"-?\d+(?:\.\d*)?(?:e-?\d+)?", line)]
@@ -51,9 +95,9 @@ def read(text: str) -> dict:
         mfs = []
         for k in range(int(s["nummfs"])):
             m = re.fullmatch(r"'(.*)'\s*:\s*'(\w+)'\s*,\s*\[(.*)\]", s["mfs"][k])
-            params = [float(v) for v in m.group(3).replace(",", " ").split()]
+            params = numbers(m.group(3))
             mfs.append((m.group(2).lower(), np.array(params)))
-        lo, hi = (float(v) for v in s["range"].strip("[]").replace(",", " ").split())
+        lo, hi = numbers(s["range"].strip("[]"))
         return (lo, hi), mfs
 
     n_in, n_out = int(system["numinputs"]), int(system["numoutputs"])

@@ -63,6 +63,7 @@ def test_file_loads_and_agrees_with_matlab_semantics(row):
     said = [str(w.message) for w in caught]
     assert ("has no rules" in " ".join(said)) == (not system.rules)
     allowed = ("no rules", "older MATLAB's padding", "order", "rules are used")
+    allowed += ("is ignored, as readfis ignores it",)
     for message in said:
         assert any(a in message for a in allowed), message
     x = inputs_of(system)

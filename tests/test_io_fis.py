@@ -4,6 +4,7 @@ files, bad input named by line, what saving refuses."""
 from __future__ import annotations
 
 import math
+import re
 import warnings
 
 import jax
@@ -167,6 +168,144 @@ def test_a_row_may_end_in_a_semicolon_as_matlab_evaluates_it(old, new):
     assert fisio.loads(HAND_WRITTEN_MAMDANI.replace(old, new, 1))[0] == want
     e = error_of(HAND_WRITTEN_MAMDANI.replace(old, new.replace(";", "; 1;"), 1))
     assert "is not a number" in e.reason
+    assert e.line == line_of(HAND_WRITTEN_MAMDANI, old)
+
+
+@pytest.mark.parametrize(
+    "text, want",
+    [
+        ("-pi/4 pi/4", [-math.pi / 4, math.pi / 4]),
+        ("2*pi 1/3 sqrt(2)", [2 * math.pi, 1 / 3, math.sqrt(2)]),
+        ("1 -2", [1.0, -2.0]),  # a sign after a space, none after it: two numbers
+        ("1 +2", [1.0, 2.0]),
+        ("1 - 2", [-1.0]),  # spaced on both sides (or on neither): one
+        ("1- 2", [-1.0]),
+        ("(1 -2) 3", [-1.0, 3.0]),  # inside parentheses spaces never separate
+        ("2 * 3 - 1, 4", [5.0, 4.0]),
+        ("2^3^2", [64.0]),  # left-associative, as in MATLAB
+        ("-2^2 2^-1 2.^2 2.*3 6./4", [-4.0, 0.5, 4.0, 6.0, 1.5]),
+        ("1/0 -1/0 eps", [math.inf, -math.inf, 2.0**-52]),
+        ("exp(1000) log(0) abs(-3)", [math.inf, -math.inf, 3.0]),
+        (".5 2. 1e3 -1e-3 Inf -Inf", [0.5, 2.0, 1e3, -1e-3, math.inf, -math.inf]),
+    ],
+)
+def test_matlab_expressions_read_as_readfis_evaluates_them(text, want):
+    from fuzzyjax.io._matlab_values import row
+
+    assert row(text) == want
+
+
+@pytest.mark.parametrize(
+    "text, reason",
+    [
+        ("sqrt(-1)", "sqrt(-1) is not a real number"),
+        ("(-8)^(1/3)", "the power is not a real number"),
+        ("foo", "unknown name 'foo'"),
+        ("1 +", "ends too early"),
+        ("sqrt (2)", "expected '('"),  # as MATLAB: two elements, 'sqrt' and (2)
+        ("((1)", "expected ')'"),
+        ("1)", "unexpected ')'"),
+        ("1i", "unexpected 'i'"),
+        ("2 ** 3", "unexpected '*'"),
+        ("(" * 80 + "1" + ")" * 80, "nested deeper than 64"),
+    ],
+)
+def test_what_matlab_cannot_make_a_real_number_is_refused(text, reason):
+    from fuzzyjax.io._matlab_values import row
+
+    with pytest.raises(ValueError, match=re.escape(reason)):
+        row(text)
+    e = error_of(HAND_WRITTEN_MAMDANI.replace("[10 15 20]", f"[10 15 {text}]"))
+    assert e.line == line_of(HAND_WRITTEN_MAMDANI, "'average'") and reason in e.reason
+
+
+def _random_expression(rng, depth: int = 0) -> str:
+    """A random MATLAB expression of nonzero numbers, ``pi``, ``+ - * / ^``,
+    parentheses and ``sqrt``, spaced at random where spacing changes nothing
+    (around ``* / ^``, on both sides of ``+ -`` or on neither)."""
+    pick = rng.integers(0, 9 if depth < 3 else 2)
+    if pick == 8:  # a sign: after a space, a new element in a row ("2 -3")
+        return f"-{_random_expression(rng, depth + 1)}"
+    if pick == 0:
+        return str(rng.choice(["2", "0.5", "3.", ".25", "1e1", "7", "pi", "1.5e-1"]))
+    if pick == 1:
+        return f"({_random_expression(rng, depth + 1)})"
+    if pick == 2:
+        return f"sqrt(({_random_expression(rng, depth + 1)}) ^ 2)"
+    if pick == 3:  # a power of a parenthesised base (Python's ** nests the other way)
+        base = _random_expression(rng, depth + 1)
+        return f"({base}){rng.choice(['^', ' ^ ', '.^'])}{rng.choice(['2', '-1'])}"
+    op = str(rng.choice(["+", "-", "*", "/"]))
+    space = " " if op in "+-" and rng.random() < 0.5 else str(rng.choice(["", " "]))
+    left, right = (_random_expression(rng, depth + 1) for _ in range(2))
+    if op in "*/" and rng.random() < 0.5:
+        return f"{left}{rng.choice(['', ' '])}{op}{rng.choice(['', ' '])}{right}"
+    return f"{left}{space}{op}{space}{right}"
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_random_matlab_rows_equal_an_independent_evaluation(seed):
+    """Rows of random expressions, separated by spaces or commas, against the
+    reference's evaluation of the same text through Python's syntax tree
+    (``matlab_reference.numbers``)."""
+    from matlab_reference import numbers
+
+    from fuzzyjax.io._matlab_values import row
+
+    rng, checked = np.random.default_rng(seed), 0
+    for _ in range(200):
+        elements = [_random_expression(rng) for _ in range(rng.integers(1, 5))]
+        text = "".join(
+            (str(rng.choice([" ", "  ", ", ", ","])) if k else "") + e
+            for k, e in enumerate(elements)
+        )
+        try:
+            want = numbers(text.replace(".^", "^"))
+        except (ZeroDivisionError, OverflowError):  # (Python's; MATLAB's Inf)
+            continue
+        checked += 1
+        assert len(want) == len(elements), text
+        np.testing.assert_allclose(row(text), want, rtol=1e-14, err_msg=text)
+    assert checked > 150
+
+
+def test_a_file_with_expressions_loads_as_their_values():
+    """MATLAB's own demos write ``Range=[-pi/4 pi/4]``; readfis evaluates it."""
+    want, want_params = fisio.loads(HAND_WRITTEN_MAMDANI)
+    text = (
+        HAND_WRITTEN_MAMDANI.replace("Range=[0 30]", "Range=[0 10*3]")
+        .replace("[10 15 20]", "[2*5 30/2 (40 - 20)]")
+        .replace("[1.5 5]", "[3/2 10/2]")
+        .replace("NumMFs=2", "NumMFs=1+1")
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got, params = fisio.loads(text)
+    assert got == want
+    for a, b in zip(jax.tree.leaves(params), jax.tree.leaves(want_params), strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_text_before_a_section_header_is_ignored_as_readfis_ignores_it():
+    """readfis skips the lines before the one holding ``[System]`` and finds each
+    header inside its line (``loa[System]``); here with a warning."""
+    want, _ = fisio.loads(HAND_WRITTEN_MAMDANI)
+    cases = [
+        ("[System]", "loa[System]", "'loa' before the section header [System]"),
+        ("[Input2]", "x [Input2]", "'x' before the section header [Input2]"),
+        ("% The tipping", "The tipping", 'the text before [System] ("The tipping'),
+    ]
+    for old, new, said in cases:
+        text = HAND_WRITTEN_MAMDANI.replace(old, new, 1)
+        with pytest.warns(fisio.FisWarning, match=re.escape(said)) as caught:
+            got, _ = fisio.loads(text)
+        assert got == want and len(caught) == 1
+        assert f"line {line_of(text, new)}:" in str(caught[0].message)
+    # With no [System] at all the first such line is the error (a .fll, say).
+    e = error_of("Engine: tipper\nInputVariable: service\n")
+    assert e.line == 1 and "expected [System] before 'Engine: tipper'" in e.reason
+    e = error_of(HAND_WRITTEN_MAMDANI.replace("Name='food'", "x=[Input1]", 1))
+    assert "[Input2] (line 25) has no Name" in e.reason  # a value is no header
 
 
 def test_sections_and_mf_lines_are_numbered_in_file_order_as_readfis_does():

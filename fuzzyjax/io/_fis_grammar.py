@@ -4,12 +4,15 @@ text, numbers and arrays, each error naming the file and the line."""
 from __future__ import annotations
 
 import math
+import os
 import re
+import sys
 import warnings
 from dataclasses import dataclass, field
 
 from ..membership import SHAPES
 from ._fis_format import key_name
+from ._matlab_values import row as matlab_row
 from .common import (
     FormatError,
     lines,
@@ -18,12 +21,18 @@ from .common import (
 )
 
 _SECTION = re.compile(r"^\[\s*([A-Za-z]+)\s*(\d*)\s*\]$")
+# A header after other text ("loa[System]"): readfis finds a section's header inside
+# its line (MATLAB's findstr) and ignores the rest of it.
+_SECTION_AFTER = re.compile(
+    r"^([^=']+?)\s*(\[\s*(?:System|Input|Output|Rules)\s*\d*\s*\])$", re.IGNORECASE
+)
 _KEY = re.compile(r"^([A-Za-z][A-Za-z0-9_]*)\s*=\s*(.*)$")
 _MF_VALUE = re.compile(r"^'(.*)'\s*:\s*'([^']*)'\s*,\s*\[(.*)\]$")
 _RULE = re.compile(r"^([^,]*),([^(]*)\(([^)]*)\)\s*:\s*(\S+)$")
 _RULE_PUNCTUATION = re.compile(r"[,#:()]")  # what readfis blanks in a rule line
 _GRID_COMMENT = re.compile(r"^%\s*fuzzyjax:\s*(.*)$")
 _SPACE = " \t\f\v"  # stripped around lines and values (not inside quotes)
+_HERE = os.path.dirname(os.path.abspath(__file__))  # warnings point outside it
 
 
 class FisWarning(UserWarning):
@@ -56,11 +65,14 @@ class _Grammar:
     def fail(self, line, reason):
         raise FormatError(self.source, line, reason)
 
-    def warn(self, line, reason, depth: int = 0):
-        """A ``FisWarning`` pointing at the caller of ``load_fis`` (``depth``: the
-        calls between the one reading a section and this one)."""
+    def warn(self, line, reason):
+        """A ``FisWarning`` pointing at the first caller outside ``fuzzyjax.io``
+        (the caller of ``load_fis`` or ``loads``)."""
+        frame, level = sys._getframe(0), 1
+        while frame is not None and frame.f_code.co_filename.startswith(_HERE):
+            frame, level = frame.f_back, level + 1
         warnings.warn(
-            f"{self.source}, line {line}: {reason}", FisWarning, stacklevel=5 + depth
+            f"{self.source}, line {line}: {reason}", FisWarning, stacklevel=level
         )
 
     def fail_end(self, reason):
@@ -105,6 +117,7 @@ class _Grammar:
     # ------------------------------------------------------------------ lexing
     def split(self) -> None:
         current = None
+        before = None  # the first line of text before the first section
         for n, raw in enumerate(self.lines, start=1):
             line = raw.strip(_SPACE)
             if not line:
@@ -122,29 +135,27 @@ class _Grammar:
             line = line.rstrip(";" + _SPACE)
             if not line:
                 continue
+            after = _SECTION_AFTER.match(line)
+            if after and not _SECTION.match(line):
+                self.warn(
+                    n,
+                    f"{after.group(1)!r} before the section header {after.group(2)} "
+                    "is ignored, as readfis ignores it",
+                )
+                line = after.group(2)
             m = _SECTION.match(line)
             if m:
-                name, index = m.group(1).lower(), m.group(2)
-                if name not in ("system", "input", "output", "rules"):
-                    self.fail(
-                        n,
-                        f"unknown section [{m.group(1)}{index}] (expected [System], "
-                        "[InputN], [OutputN] or [Rules])",
+                if current is None and before is not None:
+                    self.warn(
+                        before[0],
+                        f"the text before {line} ({before[1]!r} ...) is ignored, as "
+                        "readfis ignores it",
                     )
-                if (name in ("input", "output")) != bool(index):
-                    self.fail(n, f"cannot read section header {line!r}")
-                index = int(index or 0)
-                if index:
-                    index = self._in_file_order(n, line, name, index)
-                current = _Section(name, index, n, last_line=n)
-                seen = self.by_key.get((current.name, current.index))
-                if seen is not None:
-                    self.fail(n, f"section {line} repeats line {seen.line}")
-                self.sections.append(current)
-                self.by_key[(current.name, current.index)] = current
+                current = self._header(n, line, m)
                 continue
             if current is None:
-                self.fail(n, f"expected [System] before {line!r}")
+                before = before or (n, line)  # (readfis looks for [System])
+                continue
             current.last_line = n
             if current.name == "rules":
                 current.rows.append((n, line))
@@ -161,6 +172,30 @@ class _Grammar:
                     f"{m.group(1)} repeats line {current.keys[key][1]} in its section",
                 )
             current.keys[key] = (m.group(2).strip(_SPACE), n)
+        if current is None and before is not None:
+            self.fail(before[0], f"expected [System] before {before[1]!r}")
+
+    def _header(self, n: int, line: str, m: re.Match) -> _Section:
+        """The section that header ``line`` (line ``n``, matched ``m``) opens."""
+        name, index = m.group(1).lower(), m.group(2)
+        if name not in ("system", "input", "output", "rules"):
+            self.fail(
+                n,
+                f"unknown section [{m.group(1)}{index}] (expected [System], "
+                "[InputN], [OutputN] or [Rules])",
+            )
+        if (name in ("input", "output")) != bool(index):
+            self.fail(n, f"cannot read section header {line!r}")
+        index = int(index or 0)
+        if index:
+            index = self._in_file_order(n, line, name, index)
+        section = _Section(name, index, n, last_line=n)
+        seen = self.by_key.get((section.name, section.index))
+        if seen is not None:
+            self.fail(n, f"section {line} repeats line {seen.line}")
+        self.sections.append(section)
+        self.by_key[(section.name, section.index)] = section
+        return section
 
     def _in_file_order(self, n: int, header: str, name: str, index: int) -> int:
         """The index of section ``[NameK]`` (line ``n``): readfis numbers the input
@@ -172,7 +207,6 @@ class _Grammar:
                 f"{header} is {name} section {order} in file order; readfis numbers "
                 f"sections in the order they appear, so it is read as "
                 f"[{name.title()}{order}]",
-                depth=1,
             )
         return order
 
@@ -186,7 +220,6 @@ class _Grammar:
                 n,
                 f"{key} is membership function {order} of its section in line order; "
                 f"readfis numbers them in line order, so it is read as MF{order}",
-                depth=1,
             )
         return f"mf{order}"
 
@@ -223,7 +256,6 @@ class _Grammar:
                     f"the comma stands after index {len(ins)}, not {n_in}; the "
                     "indices are read in order (inputs, outputs), as MATLAB's "
                     "readfis reads them",
-                    depth=2,  # (rule_numbers <- rule <- the rules' comprehension)
                 )
             ins, outs = values[:n_in], values[n_in : n_in + n_out]
             weight, conn = values[-2:-1], values[-1:]
@@ -249,19 +281,26 @@ class _Grammar:
         try:
             x = parse_number(value)
         except ValueError:
-            x = math.nan
+            try:
+                values = matlab_row(value)  # (readfis evaluates it)
+            except ValueError:
+                values = []
+            x = values[0] if len(values) == 1 else math.nan
         if not (math.isfinite(x) and x.is_integer()):
             self.fail(line, f"{what} must be a whole number, got {value!r}")
         return int(x)
 
     def numbers(self, text: str, line: int, what: str) -> list[float]:
-        out = []
-        for word in text.replace(",", " ").split():
-            try:
-                out.append(parse_number(word))
-            except ValueError:
-                self.fail(line, f"{what}: {word!r} is not a number")
-        return out
+        """The numbers of a row, each a decimal number or, as ``readfis`` evaluates
+        it, a MATLAB expression (``_matlab_values``: ``-pi/4``, ``1/3``)."""
+        try:
+            return [parse_number(word) for word in text.replace(",", " ").split()]
+        except ValueError:
+            pass
+        try:
+            return matlab_row(text)
+        except ValueError as e:
+            self.fail(line, f"{what}: {e}")
 
     def array(self, value: str, line: int, what: str) -> list[float]:
         v = value.strip()
