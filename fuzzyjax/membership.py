@@ -143,7 +143,9 @@ def gaussian(x, mean, sigma):
 
 
 def bell(x, a, b, c):
-    """Generalised bell ``1 / (1 + |(x - c) / a|^(2 b))``; ``a == 0`` is a spike."""
+    """Generalised bell ``1 / (1 + |(x - c) / a|^(2 b))``; ``a == 0`` is a spike. At
+    ``x == c`` it is 1 for ``b > 0``, 1/2 for ``b == 0`` and 0 for ``b < 0`` (an
+    inverted bell), as MATLAB's ``gbellmf`` and fuzzylite's Bell compute ``0^(2b)``."""
     _, positive, safe = _spread(x, a)
     d = jnp.abs(x - c)
     nonzero = d > 0
@@ -155,8 +157,9 @@ def bell(x, a, b, c):
     power = jnp.clip(b, -_MAX_BELL_POWER, _MAX_BELL_POWER)
     bound = max_exponent(jnp.result_type(d, 0.0))
     exponent = jnp.clip(2.0 * power * log_t, -bound, bound)
-    value = jnp.where(nonzero, 1.0 / (1.0 + jnp.exp(exponent)), 1.0)
-    value = jnp.where(nonzero & (exponent >= bound), 0.0, value)  # 1 at c
+    at_c = jnp.where(power > 0, 1.0, jnp.where(power < 0, 0.0, 0.5))
+    value = jnp.where(nonzero, 1.0 / (1.0 + jnp.exp(exponent)), at_c)
+    value = jnp.where(nonzero & (exponent >= bound), 0.0, value)
     return jnp.where(positive, value, jnp.where(x == c, 1.0, 0.0))
 
 

@@ -105,11 +105,39 @@ def _systems():
     cases["anfis-sugeno"] = anfis("sugeno", n=12)
     cases["anfis-mamdani"] = anfis("mamdani", n=12, n_rules=4, seed=3)
     cases["far-clusters"] = far_clusters()  # logs below a double's range: no firing
+    cases["inverted-bells"] = _inverted_bells()
     for kind in ("mamdani", "sugeno"):
         cases[f"unconcluded-{kind}"] = _unconcluded(kind)
         cases[f"lock-range-{kind}"] = _lock_range(kind)
     cases.update(_examples())
     return cases
+
+
+def _inverted_bells():
+    """Bells with ``b < 0`` (inverted: 0 at the centre) and ``b == 0`` (1/2)."""
+    x = fj.Variable(
+        "x",
+        (0.0, 10.0),
+        (
+            fj.Term("dip", "bell", (2.0, -1.5, 4.0)),
+            fj.Term("flat", "bell", (1.0, 0.0, 6.0)),
+            fj.Term("bump", "bell", (1.5, 2.0, 8.0)),
+        ),
+    )
+    y = fj.Variable(
+        "y",
+        (0.0, 1.0),
+        (
+            fj.Term("lo", "triangle", (0.0, 0.2, 0.5)),
+            fj.Term("hi", "bell", (0.2, -1.0, 0.7)),
+        ),
+    )
+    rules = (
+        "if x is dip then y is lo",
+        "if x is flat then y is hi",
+        "if x is bump then y is hi",
+    )
+    return fj.FuzzySystem((x,), (y,), rules)
 
 
 def _lock_range(kind: str):

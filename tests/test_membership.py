@@ -101,6 +101,15 @@ def test_gaussian_bell_sigmoid_closed_forms():
     )
     assert float(fj.bell(0.5, 2.0, 3.0, 0.5)) == 1.0
     assert float(fj.bell(2.5, 2.0, 3.0, 0.5)) == pytest.approx(0.5)
+    # b <= 0: 0^(2b) at the centre is inf (an inverted bell: 0) or 1 (1/2), as in
+    # MATLAB's gbellmf and fuzzylite's Bell; elsewhere the same formula
+    x = np.array([-3.0, 0.5, 0.5 + 1e-3, 2.5, 9.0])
+    for b in (-3.0, -0.5, 0.0):
+        want = 1 / (1 + np.abs((x - 0.5) / 2.0) ** (2 * b))
+        want[1] = {-3.0: 0.0, -0.5: 0.0, 0.0: 0.5}[b]
+        with jax.enable_x64(True):
+            got = fj.bell(jnp.asarray(x, jnp.float64), 2.0, b, 0.5)
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-15)
     assert float(fj.gaussian(1.0, 1.0, 0.7)) == 1.0
     assert float(fj.sigmoid(-1.0, 2.5, -1.0)) == pytest.approx(0.5)
 

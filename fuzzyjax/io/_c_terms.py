@@ -64,8 +64,8 @@ HELPERS = {
     "bell": """static T fj_bell(T d, T log_a, T two_b)
 {
     T e;
-    if (!(d > L(0))) {
-        return L(1);
+    if (!(d > L(0))) { /* 0^(2b): 1 / (1 + 0), 1 / 2 or 1 / (1 + inf) */
+        return two_b > L(0) ? L(1) : two_b < L(0) ? L(0) : L(0.5);
     }
     if (d > TMAX) {
         d = TMAX;
