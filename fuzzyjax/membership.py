@@ -143,9 +143,10 @@ def gaussian(x, mean, sigma):
 
 
 def bell(x, a, b, c):
-    """Generalised bell ``1 / (1 + |(x - c) / a|^(2 b))``; ``a == 0`` is a spike. At
-    ``x == c`` it is 1 for ``b > 0``, 1/2 for ``b == 0`` and 0 for ``b < 0`` (an
-    inverted bell), as MATLAB's ``gbellmf`` and fuzzylite's Bell compute ``0^(2b)``."""
+    """Generalised bell ``1 / (1 + |(x - c) / a|^(2 b))``. At ``x == c`` it is 1 for
+    ``b > 0``, 1/2 for ``b == 0`` and 0 for ``b < 0`` (an inverted bell), as MATLAB's
+    ``gbellmf`` and fuzzylite's Bell compute ``0^(2b)``; ``a == 0`` is its limit,
+    that value at ``c`` and the other (``1 - `` it) elsewhere: a spike for ``b > 0``."""
     _, positive, safe = _spread(x, a)
     d = jnp.abs(x - c)
     nonzero = d > 0
@@ -160,7 +161,7 @@ def bell(x, a, b, c):
     at_c = jnp.where(power > 0, 1.0, jnp.where(power < 0, 0.0, 0.5))
     value = jnp.where(nonzero, 1.0 / (1.0 + jnp.exp(exponent)), at_c)
     value = jnp.where(nonzero & (exponent >= bound), 0.0, value)
-    return jnp.where(positive, value, jnp.where(x == c, 1.0, 0.0))
+    return jnp.where(positive, value, jnp.where(x == c, at_c, 1.0 - at_c))
 
 
 def sigmoid(x, slope, center):

@@ -264,8 +264,11 @@ class TermWriter:
 
     def bell(self, x, a, b, c) -> str:
         width, positive = self._spread(a)
-        if not positive:
-            return self._spike(x, c)
+        if not positive:  # (fj.membership.bell's limit)
+            if b == 0:
+                return self.lit(0.5)
+            spike = self._spike(x, c)
+            return spike if b > 0 else f"({self.lit(1)} - {spike})"
         log_a = np.log(width)
         power = np.clip(b, -_MAX_BELL_POWER, _MAX_BELL_POWER).astype(self.t.np)
         d = f"{self._use('abs')}({x} - {self.lit(c)})"
