@@ -286,6 +286,42 @@ def test_a_file_with_expressions_loads_as_their_values():
         np.testing.assert_array_equal(a, b)
 
 
+@pytest.mark.parametrize(
+    "old, new, said",
+    [
+        ("DefuzzMethod='centroid'", "Defuzz='centroid'", "unknown key 'defuzz' in"),
+        ("Range=[0 10]\nNumMFs=3", "Range=[0 10]\nUnits='m'\nNumMFs=3", "'units'"),
+        ("Type='mamdani'\n", "", "[System] has no Type: 'mamdani'"),
+        ("[Rules]", "[Input3]\nName='extra'\n\n[Rules]", "[Input3] beyond NumInputs"),
+    ],
+)
+def test_what_readfis_skips_is_skipped_with_a_warning(old, new, said):
+    """readfis reads the keys and sections it knows and ignores the rest; a
+    missing Type is its default, Mamdani."""
+    want, _ = fisio.loads(HAND_WRITTEN_MAMDANI)
+    text = HAND_WRITTEN_MAMDANI.replace(old, new, 1)
+    with pytest.warns(fisio.FisWarning, match=re.escape(said)) as caught:
+        got, _ = fisio.loads(text)
+    assert got == want and len(caught) == 1
+
+
+def test_quotes_as_matlab_reads_them():
+    """A quote inside a MATLAB string is doubled (``'it''s'``); double quotes make a
+    string too. ``save_fis`` doubles a quote in a name, and reads it back."""
+    text = (
+        HAND_WRITTEN_MAMDANI.replace("Name = 'tipper'", 'Name = "tip\'s"')
+        .replace("'poor'", "'isn''t good'")
+        .replace("Name='food'", "Name='chef''s'")
+    )
+    system, params = fisio.loads(text)
+    assert system.name == "tip's"
+    assert system.inputs[0].terms[0].label == "isn't good"
+    assert system.inputs[1].name == "chef's"
+    written = fisio.dumps(system, params)
+    assert "Name='chef''s'" in written and "MF1='isn''t good'" in written
+    assert fisio.loads(written)[0] == system
+
+
 def test_text_before_a_section_header_is_ignored_as_readfis_ignores_it():
     """readfis skips the lines before the one holding ``[System]`` and finds each
     header inside its line (``loa[System]``); here with a warning."""
@@ -415,8 +451,16 @@ def test_num_mfs_disagreeing_with_the_mfs():
     text = HAND_WRITTEN_MAMDANI.replace("NumMFs=2", "NumMFs=3")
     e = error_of(text)
     assert "NumMFs=3" in e.reason and "MF3" in e.reason
+    # readfis reads NumMFs MF lines: a third is ignored (warned), and a rule
+    # naming it is then an error, as in MATLAB
     text = HAND_WRITTEN_MAMDANI.replace("NumMFs=3\nMF1='poor'", "NumMFs=2\nMF1='poor'")
-    assert "beyond NumMFs=2" in error_of(text).reason
+    with pytest.warns(fisio.FisWarning, match="MF3 beyond NumMFs=2 .* is ignored"):
+        e = error_of(text)
+    assert e.line == line_of(text, "3 2, 3") and "index 3" in e.reason
+    text = text.replace("3 2, 3 (0.5) : 2", "2 2, 3 (0.5) : 2")
+    with pytest.warns(fisio.FisWarning, match="MF3 beyond NumMFs=2"):
+        system, _ = fisio.loads(text)
+    assert [t.name for t in system.inputs[0].terms] == ["poor", "good"]
 
 
 @pytest.mark.parametrize(
@@ -432,7 +476,6 @@ def test_num_mfs_disagreeing_with_the_mfs():
         ("Range=[0 30]", "Range=[30 0]", "finite lo <= hi"),
         ("[0 5 10]", "[5 0 10]", "non-decreasing"),
         ("NumInputs=2", "NumInputs=two", "whole number"),
-        ("DefuzzMethod='centroid'", "Defuzz='centroid'", "unknown key 'defuzz'"),
     ],
 )
 def test_bad_input_names_the_line(old, new, expected):

@@ -271,8 +271,11 @@ class _Grammar:
         return s.keys[key]
 
     def string(self, value: str, line: int) -> str:
-        if len(value) >= 2 and value[0] == value[-1] == "'":
-            return value[1:-1]
+        """Quoted text as MATLAB evaluates it: ``'it''s'`` is ``it's``, and a string
+        in double quotes (``"base"``) is its text too."""
+        if len(value) >= 2 and value[0] == value[-1] and value[0] in "'\"":
+            quote = value[0]
+            return value[1:-1].replace(quote * 2, quote)
         if "'" in value:
             self.fail(line, f"cannot read the quoted text {value!r}")
         return value

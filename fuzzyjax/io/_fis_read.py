@@ -80,18 +80,20 @@ class _Reader(_Grammar):
             if key in _VARIABLE_KEYS:
                 continue
             m = re.fullmatch(r"mf(\d+)", key)
-            if not m:
-                self.fail(
+            if not m:  # readfis reads the keys it knows and skips the rest
+                self.warn(
                     line,
-                    f"unknown key {key!r} in [{header}] (expected Name, Range, "
-                    "NumMFs, MF1, MF2, ...)",
+                    f"unknown key {key!r} in [{header}] is ignored, as readfis "
+                    "ignores it (expected Name, Range, NumMFs, MF1, MF2, ...)",
                 )
+                continue
             mf_keys[int(m.group(1))] = (value, line)
         for k in sorted(mf_keys):
-            if not 1 <= k <= n_mfs:
-                self.fail(
+            if not 1 <= k <= n_mfs:  # readfis reads NumMFs MF lines
+                self.warn(
                     mf_keys[k][1],
-                    f"MF{k} beyond NumMFs={n_mfs} (line {n_line}) of {name!r}",
+                    f"MF{k} beyond NumMFs={n_mfs} (line {n_line}) of {name!r} is "
+                    "ignored, as readfis ignores it",
                 )
         terms = []
         for k in range(1, n_mfs + 1):
@@ -116,7 +118,11 @@ class _Reader(_Grammar):
         m = _MF_VALUE.match(value)
         if not m:
             self.fail(line, f"MF{k} of {var!r}: expected 'name':'type',[parameters]")
-        name, mf_type, text = m.group(1), m.group(2).strip(), m.group(3)
+        name, mf_type, text = (
+            m.group(1).replace("''", "'"),
+            m.group(2).strip(),
+            m.group(3),
+        )
         mf = _MFS.get(mf_type.lower())
         if mf is None:
             self.fail(
@@ -226,14 +232,18 @@ class _Reader(_Grammar):
         for key, (_, line) in system.keys.items():
             if key in _REFUSED_KEYS:
                 self.fail(line, _REFUSED_KEYS[key])
-            if key not in _SYSTEM_KEYS:
-                self.fail(
+            if key not in _SYSTEM_KEYS:  # (readfis: a MATLAB variable, unused)
+                self.warn(
                     line,
-                    f"unknown key {key!r} in [System] (expected "
-                    f"{', '.join(key_name(k) for k in _SYSTEM_KEYS)})",
+                    f"unknown key {key!r} in [System] is ignored, as readfis ignores "
+                    f"it (expected {', '.join(key_name(k) for k in _SYSTEM_KEYS)})",
                 )
-        kind_value, kind_line = self.required(system, "type", "System")
-        kind = self.string(kind_value, kind_line).lower()
+        if "type" in system.keys:
+            kind_value, kind_line = system.keys["type"]
+            kind = self.string(kind_value, kind_line).lower()
+        else:
+            kind, kind_line = "mamdani", system.line
+            self.warn(system.line, "[System] has no Type: 'mamdani', as in readfis")
         if kind not in ("mamdani", "sugeno"):
             self.fail(
                 kind_line, f"Type {kind!r} is not supported ('mamdani' or 'sugeno')"
@@ -247,10 +257,10 @@ class _Reader(_Grammar):
                 self.fail(n_line, f"{key_name(key)} must be at least 1")
             for s in self.sections:
                 if s.name == label.lower() and not 1 <= s.index <= n:
-                    self.fail(
+                    self.warn(  # readfis reads NumInputs (NumOutputs) sections
                         s.line,
-                        f"[{label}{s.index}] beyond {key_name(key)}={n} "
-                        f"(line {n_line})",
+                        f"[{label}{s.index}] beyond {key_name(key)}={n} (line "
+                        f"{n_line}) is ignored, as readfis ignores it",
                     )
         name = "fuzzy"
         if "name" in system.keys:

@@ -32,13 +32,14 @@ def _refuse(reason: str):
 
 
 def _quoted(text: str, what: str) -> str:
-    bad = [c for c in ("'", "\n", "\r") if c in text]
+    """``text`` in single quotes, a quote inside doubled (as MATLAB reads it)."""
+    bad = [c for c in ("\n", "\r") if c in text]
     if bad:
         _refuse(
             f"{what} {text!r} contains {bad[0]!r}: .fis quotes names in single quotes "
-            "on one line, with no escape"
+            "on one line"
         )
-    return f"'{text}'"
+    return "'" + text.replace("'", "''") + "'"
 
 
 def _mf_line(k, var, term, label, fuzzylite_mfs) -> str:
