@@ -173,8 +173,9 @@ def test_random_names_round_trip_through_fis_and_fll(seed):
 
 @pytest.mark.parametrize("seed", range(max(CASES // 4, 4)))
 def test_names_a_fis_cannot_hold_are_refused_on_save(seed, tmp_path):
-    """Quotes and line breaks in names: the save refuses naming the name, and writes
-    nothing; every other random name loads back."""
+    """Line breaks in names: the save refuses naming the name, and writes nothing;
+    every other random name loads back (a quote inside one doubled, as MATLAB reads
+    it)."""
     rng = np.random.default_rng(5000 + seed)
     base, _ = random_system(rng)
     system, params = renamed(rng, base, breakers=True)
