@@ -143,27 +143,20 @@ class _Parser:
             value = _arith(op, value, self.signed(depth))
         return value
 
-    def signed(self, depth: int) -> float:
+    def signed(self, depth: int, operand=None) -> float:
+        """Unary signs, then ``operand`` (a power; a primary in an exponent)."""
         if self.peek() in ("+", "-"):
             sign = self.take()[1]
-            value = self.signed(depth + 1)
+            value = self.signed(depth + 1, operand)
             return -value if sign == "-" else value
-        return self.power(depth)
+        return (operand or self.power)(depth)
 
     def power(self, depth: int) -> float:
         value = self.primary(depth)
         while self.peek() == "^":
             self.take()
-            exponent = self.exponent(depth)
-            value = _arith("^", value, exponent)
+            value = _arith("^", value, self.signed(depth, self.primary))
         return value
-
-    def exponent(self, depth: int) -> float:
-        if self.peek() in ("+", "-"):
-            sign = self.take()[1]
-            value = self.exponent(depth + 1)
-            return -value if sign == "-" else value
-        return self.primary(depth)
 
     def primary(self, depth: int) -> float:
         kind, text, _, _ = self.take()
