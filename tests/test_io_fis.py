@@ -269,6 +269,17 @@ def test_random_matlab_rows_equal_an_independent_evaluation(seed):
     assert checked > 150
 
 
+def test_one_parameter_may_stand_without_brackets_as_readfis_evaluates_it():
+    want, _ = fisio.loads(HAND_WRITTEN_SUGENO)
+    text = HAND_WRITTEN_SUGENO.replace("'constant',[", "'constant',", 1)
+    first = text.index("'constant',")
+    end = text.index("]", first)
+    got, _ = fisio.loads(text[:end] + text[end + 1 :])
+    assert got == want
+    bad = HAND_WRITTEN_MAMDANI.replace("'trimf',[0 5 10]", "'trimf',0 5 10")
+    assert "expected 'name':'type',[parameters]" in error_of(bad).reason
+
+
 def test_a_file_with_expressions_loads_as_their_values():
     """MATLAB's own demos write ``Range=[-pi/4 pi/4]``; readfis evaluates it."""
     want, want_params = fisio.loads(HAND_WRITTEN_MAMDANI)

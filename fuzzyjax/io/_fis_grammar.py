@@ -27,7 +27,9 @@ _SECTION_AFTER = re.compile(
     r"^([^=']+?)\s*(\[\s*(?:System|Input|Output|Rules)\s*\d*\s*\])$", re.IGNORECASE
 )
 _KEY = re.compile(r"^([A-Za-z][A-Za-z0-9_]*)\s*=\s*(.*)$")
-_MF_VALUE = re.compile(r"^'(.*)'\s*:\s*'([^']*)'\s*,\s*\[(.*)\]$")
+# 'label':'type',[parameters]; readfis evaluates what follows the comma, so one
+# parameter may stand without its brackets ('constant',2)
+_MF_VALUE = re.compile(r"^'(.*)'\s*:\s*'([^']*)'\s*,\s*(?:\[(.*)\]|([^\[\],]+))$")
 _RULE = re.compile(r"^([^,]*),([^(]*)\(([^)]*)\)\s*:\s*(\S+)$")
 _RULE_PUNCTUATION = re.compile(r"[,#:()]")  # what readfis blanks in a rule line
 _GRID_COMMENT = re.compile(r"^%\s*fuzzyjax:\s*(.*)$")

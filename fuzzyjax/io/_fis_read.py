@@ -141,7 +141,11 @@ class _Reader(_Grammar):
                 f"{mf_type!r} is a Sugeno output function; a {kind} {label.lower()} "
                 "needs a membership function",
             )
-        params = self.row(text, line, f"MF{k} {name!r}")
+        params = self.row(
+            text if text is not None else m.group(4), line, f"MF{k} {name!r}"
+        )
+        if text is None and len(params) != 1:  # (MATLAB evaluates "1 2" to nothing)
+            self.fail(line, f"MF{k} of {var!r}: expected 'name':'type',[parameters]")
         params = self.parameters(
             params, mf, n_inputs, line, f"MF{k} {name!r} of {var!r}: {mf_type}"
         )
