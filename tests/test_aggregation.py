@@ -97,13 +97,14 @@ def test_binned_aggregation_equals_the_fold(norm):
             rng.uniform(0.001, 0.02, (5, 51)), jnp.float32
         )  # a < m, a > m
         cotangent = jnp.asarray(rng.normal(size=(4, 51)), jnp.float32)
+
+        def grad(f):
+            return jax.grad(lambda a, m: (f(system, 0, a, m) * cotangent).sum(), (0, 1))
+
+        # (the fold's gradient op by op: compiled, its 96 unrolled steps took a minute)
         grads = [
-            jax.jit(
-                jax.grad(
-                    lambda a, m, f=f: (f(system, 0, a, m) * cotangent).sum(), (0, 1)
-                )
-            )(a, sets)
-            for f in (aggregation.aggregate, lambda s, o, a, m: rule_by_rule(s, a, m))
+            jax.jit(grad(aggregation.aggregate))(a, sets),
+            grad(lambda s, o, a, m: rule_by_rule(s, a, m))(a, sets),
         ]
         for fast, fold in zip(*grads, strict=True):
             assert np.abs(np.asarray(fold)).max() > 1e-3
