@@ -137,15 +137,16 @@ class _Grammar:
             line = line.rstrip(";" + _SPACE)
             if not line:
                 continue
-            after = _SECTION_AFTER.match(line)
-            if after and not _SECTION.match(line):
+            m = _SECTION.match(line)
+            after = None if m else _SECTION_AFTER.match(line)
+            if after:
                 self.warn(
                     n,
                     f"{after.group(1)!r} before the section header {after.group(2)} "
                     "is ignored, as readfis ignores it",
                 )
                 line = after.group(2)
-            m = _SECTION.match(line)
+                m = _SECTION.match(line)
             if m:
                 if current is None and before is not None:
                     self.warn(
