@@ -5,7 +5,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: test test-slow test-min reproduce lint benchmark robot-example clean
+.PHONY: test test-slow tiers test-min reproduce lint benchmark robot-example clean
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -13,8 +13,10 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install -q -e ".[dev]"
 	touch $(STAMP)
 
-# The suite in parallel (one process per core, a test file per process), without
-# the end-to-end tests marked slow; `make test-slow` runs those (CI runs both).
+# The suite in parallel (one process per core, a test file per process), in two
+# tiers: `make test` leaves out the tests marked slow (the end-to-end ones, and
+# those measured at 2 s or more, listed in tests/slow_tests.txt), `make test-slow`
+# runs them; CI runs both. `make tiers` measures the list again (tests/tiers.py).
 # Files go to the workers in collection order, the largest first (tests/conftest.py).
 # Each run ends with its 15 slowest test steps (pytest --durations).
 JOBS ?= auto
@@ -27,6 +29,14 @@ test: $(STAMP)
 
 test-slow: $(STAMP)
 	$(PYTEST) -m slow
+
+# The whole suite with the list off, then the quick tier: the list from both reports.
+tiers: $(STAMP)
+	FUZZYJAX_SLOW_LIST=off $(PYTEST) -m "not slow" --junitxml=.tiers-all.xml
+	$(PY) tests/tiers.py .tiers-all.xml
+	$(PYTEST) -m "not slow" --junitxml=.tiers-quick.xml
+	$(PY) tests/tiers.py .tiers-all.xml .tiers-quick.xml
+	rm -f .tiers-all.xml .tiers-quick.xml
 
 # The suite on the oldest versions pyproject.toml allows (its ">=" floors, pinned),
 # in a virtual environment of its own; not part of `make test`.

@@ -27,6 +27,7 @@ import tempfile
 
 import jax
 import pytest
+import tiers
 
 # Programs that compile in less than this are cheaper to compile than to store.
 CACHE_MIN_COMPILE_SECONDS = 0.2
@@ -59,13 +60,16 @@ def _worth_clearing():
     return mappings > MAPPINGS_CLEARED_AT or resident > RESIDENT_BYTES_CLEARED_AT
 
 
-# The modules of the largest CPU time (measured), largest first: `make test` hands
+# The modules of the largest CPU time (measured), largest first: each tier hands
 # whole modules to the workers in collection order (--no-loadscope-reorder), so
 # these start early and the workers finish together; the rest follow as collected.
 FIRST = (
-    "test_closed_form.py",
     "test_io_corpus.py",
+    "test_closed_form.py",
     "test_inference.py",
+    "test_tuning_sharding.py",
+    "test_paper_experiment.py",
+    "test_prepared.py",
     "test_gathered_rows.py",
     "test_numerics_fuzz.py",
     "test_tuning_space.py",
@@ -96,6 +100,10 @@ def pytest_configure(config):
 
 
 def pytest_collection_modifyitems(items):
+    slow = tiers.slow_ids()  # measured: `make test-slow` runs them (tests/tiers.py)
+    for item in items:
+        if item.nodeid in slow:
+            item.add_marker(pytest.mark.slow)
     rank = {name: k for k, name in enumerate(FIRST)}
     items.sort(key=lambda item: rank.get(item.path.name, len(FIRST)))  # stable
 

@@ -185,6 +185,7 @@ def test_a_row_may_end_in_a_semicolon_as_matlab_evaluates_it(old, new):
         ("2^3^2", [64.0]),  # left-associative, as in MATLAB
         ("-2^2 2^-1 2.^2 2.*3 6./4", [-4.0, 0.5, 4.0, 6.0, 1.5]),
         ("1/0 -1/0 eps", [math.inf, -math.inf, 2.0**-52]),
+        ("0^-1 (-0)^-1 (-0)^-2 (-0)^-0.5", [math.inf, -math.inf, math.inf, math.inf]),
         ("exp(1000) log(0) abs(-3)", [math.inf, -math.inf, 3.0]),
         (".5 2. 1e3 -1e-3 Inf -Inf", [0.5, 2.0, 1e3, -1e-3, math.inf, -math.inf]),
     ],

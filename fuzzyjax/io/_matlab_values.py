@@ -203,8 +203,9 @@ def _arith(op: str, a: float, b: float) -> float:
         return math.pow(a, b)
     except OverflowError:
         return math.inf if a > 0 or b % 2 == 0 else -math.inf
-    except ValueError:  # 0 to a negative power
-        return math.inf
+    except ValueError:  # ±0 to a negative power: -0 to an odd one is -Inf (IEEE)
+        odd = b.is_integer() and b % 2 == 1
+        return math.copysign(math.inf, a) if odd else math.inf
 
 
 def _call(name: str, v: float) -> float:
