@@ -119,7 +119,7 @@ class _Reader(_Grammar):
         if not m:
             self.fail(line, f"MF{k} of {var!r}: expected 'name':'type',[parameters]")
         name, mf_type, text = (
-            m.group(1).replace("''", "'"),
+            self.string(f"'{m.group(1)}'", line),  # ('it''s' is it's)
             m.group(2).strip(),
             m.group(3),
         )
