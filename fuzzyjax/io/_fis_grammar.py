@@ -37,6 +37,12 @@ _SPACE = " \t\f\v"  # stripped around lines and values (not inside quotes)
 _HERE = os.path.dirname(os.path.abspath(__file__))  # warnings point outside it
 
 
+def unquoted(text: str, quote: str = "'") -> str:
+    """The text between MATLAB quotes as MATLAB reads it: a doubled quote is one
+    (``it''s`` is ``it's``)."""
+    return text.replace(quote * 2, quote)
+
+
 class FisWarning(UserWarning):
     """A .fis file read the way MATLAB's ``readfis`` reads it, with a guess made."""
 
@@ -277,8 +283,7 @@ class _Grammar:
         """Quoted text as MATLAB evaluates it: ``'it''s'`` is ``it's``, and a string
         in double quotes (``"base"``) is its text too."""
         if len(value) >= 2 and value[0] == value[-1] and value[0] in "'\"":
-            quote = value[0]
-            return value[1:-1].replace(quote * 2, quote)
+            return unquoted(value[1:-1], value[0])
         if "'" in value:
             self.fail(line, f"cannot read the quoted text {value!r}")
         return value

@@ -25,7 +25,7 @@ from ._fis_format import (
     MATLAB_RESOLUTION,
     key_name,
 )
-from ._fis_grammar import _MF_VALUE, _Grammar, _Section
+from ._fis_grammar import _MF_VALUE, _Grammar, _Section, unquoted
 from .common import (
     carried_hedges,
     first_repeat,
@@ -119,7 +119,7 @@ class _Reader(_Grammar):
         if not m:
             self.fail(line, f"MF{k} of {var!r}: expected 'name':'type',[parameters]")
         name, mf_type, text = (
-            self.string(f"'{m.group(1)}'", line),  # ('it''s' is it's)
+            unquoted(m.group(1)),
             m.group(2).strip(),
             m.group(3),
         )
