@@ -17,6 +17,7 @@ rules above 1e-6) agrees with the tables within 1e-6 there too.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import replace
 from pathlib import Path
 
@@ -97,7 +98,13 @@ def test_example(name, record_property):
         # The .fis twin loads to the same system (its grid is not in the file;
         # Sugeno systems carry MATLAB's unused ImpMethod/AggMethod where .fll says
         # none).
-        twin, _ = load_fis(fis, resolution=system.resolution, grid=system.grid)
+        # (A twin whose rules have hedges codes them in the indices' fractions,
+        # which MATLAB refuses: one FisWarning says how they are read.)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            twin, _ = load_fis(fis, resolution=system.resolution, grid=system.grid)
+        hedged = any(r.hedges or r.consequent_hedges for r in system.rules)
+        assert [str(w.message).count("hedge code") for w in caught] == [1] * hedged
         if system.kind == "sugeno":
             twin = replace(
                 twin, implication=system.implication, aggregation=system.aggregation

@@ -519,6 +519,49 @@ def test_a_rule_that_concludes_nothing_is_left_out_with_a_warning():
     assert "at least one input index" in e.reason
 
 
+def test_octaves_norm_names_are_its_product_and_probabilistic_or():
+    """Octave's fuzzy-logic-toolkit names prod and probor algebraic_product and
+    algebraic_sum: the file loads to the same outputs as with MATLAB's names."""
+    matlab = HAND_WRITTEN_MAMDANI
+    for key, ours in (("AndMethod", "min"), ("OrMethod", "max")):
+        matlab = matlab.replace(
+            f"{key}='{ours}'", f"{key}='{'probor' if ours == 'max' else 'prod'}'"
+        )
+    matlab = matlab.replace("ImpMethod='min'", "ImpMethod='prod'")
+    matlab = matlab.replace("AggMethod='max'", "AggMethod='probor'")
+    octave = matlab.replace("'prod'", "'algebraic_product'").replace(
+        "'probor'", "'algebraic_sum'"
+    )
+    assert octave.count("algebraic_") == 4
+    system, params = fisio.loads(octave)
+    reference, reference_params = fisio.loads(matlab)
+    assert system == reference
+    x = np.array([[0.0, 0.0], [2.5, 7.0], [9.0, 9.0], [6.0, 1.0]], np.float32)
+    np.testing.assert_array_equal(
+        fj.evaluate(system, params, x), fj.evaluate(reference, reference_params, x)
+    )
+
+
+def test_hedge_codes_load_with_one_warning_naming_octaves_reading():
+    """MATLAB refuses fractional indices; fuzzylite codes hedges in them and Octave
+    reads them as powers of the degree. They load with fuzzylite's meaning and one
+    warning per file, at the first coded index, that says so."""
+    text = HAND_WRITTEN_MAMDANI.replace("1 1, 1 (1) : 2", "-1.3 1, 1 (1) : 2").replace(
+        "3 2, 3 (0.5) : 2", "3.2 2, 3.05 (0.5) : 2"
+    )
+    with pytest.warns(fisio.FisWarning, match="Octave's fuzzy-logic-toolkit") as caught:
+        system, _ = fisio.loads(text)
+    assert [str(w.message).split(": ")[0] for w in caught] == [
+        f"<string>, line {line_of(text, '-1.3 1, 1')}"
+    ]
+    assert "d^3 for .3" in str(caught[0].message)
+    assert system.rules[0].hedges[0] == ("extremely",)
+    assert system.rules[2].hedges[0] == ("very",)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fisio.loads(HAND_WRITTEN_MAMDANI)
+
+
 def test_a_parameter_too_large_for_float32_names_its_variable():
     """Valid in MATLAB's doubles, 1e80 does not fit the default float32: the load
     is a FormatError at the variable's line, and loads in float64."""

@@ -4,9 +4,13 @@ and the entries of one controller come out of one stacked call as they do alone.
 
 import jax
 import numpy as np
+import pytest
 
 import dynamics as dyn
 from tuning.paper import experiment as ex
+
+# Five controllers rolled out together and one by one: make test-slow.
+pytestmark = pytest.mark.slow
 
 
 def short_paths():

@@ -15,6 +15,9 @@ import pytest
 import dynamics as dyn
 
 EXAMPLE = Path(__file__).parents[1] / "examples/robot_controller"
+# The example built with make and cc and run against a Python rollout: make
+# test-slow.
+pytestmark = pytest.mark.slow
 
 
 @pytest.mark.skipif(

@@ -6,7 +6,11 @@ import sys
 import textwrap
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
+# A subprocess on 4 devices compiling the objective twice: make test-slow.
+pytestmark = pytest.mark.slow
 
 SCRIPT = textwrap.dedent(
     """

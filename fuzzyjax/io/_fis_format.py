@@ -74,6 +74,7 @@ _AND = {
             "nilpotent_minimum",
         )
     },
+    "algebraic_product": "product",  # Octave's fuzzy-logic-toolkit's name
 }
 _OR = {
     "max": "max",
@@ -90,6 +91,7 @@ _OR = {
         )
     },
     "sum": "sum",
+    "algebraic_sum": "probor",  # Octave's fuzzy-logic-toolkit's name
 }
 _IMP = _AND
 _AGG = _OR
@@ -103,6 +105,16 @@ _HEDGE_CODES = {
     0.3: ("extremely",),
     0.4: ("very", "very"),
 }
+_CODES_TEXT = ", ".join(f"{c:g} {' '.join(h)}" for c, h in _HEDGE_CODES.items())
+# Said once per file that has a hedge code. Octave's fuzzy-logic-toolkit raises the
+# degree to the power round(100 f) / 10 for a fraction f: fuzzylite's hedge for
+# .05, .2 and .4, another for .01 and .3.
+_HEDGE_WARNING = (
+    "the fraction of a membership-function index is read as fuzzylite's hedge code "
+    f"({_CODES_TEXT}); MATLAB refuses such indices, and Octave's fuzzy-logic-toolkit "
+    "reads a fraction f as the power round(100 f)/10 of the degree (the same for .05, "
+    ".2 and .4; d^0.1 for .01 and d^3 for .3)"
+)
 _DEFUZZ = {
     "mamdani": {m: m for m in ("centroid", "bisector", "mom", "som", "lom")},
     "sugeno": {"wtaver": "weighted_average", "wtsum": "weighted_sum"},

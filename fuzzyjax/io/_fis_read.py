@@ -13,9 +13,11 @@ from ..variable import Term, Variable, unique_names
 from ._fis_format import (
     _AGG,
     _AND,
+    _CODES_TEXT,
     _DEFAULTS,
     _DEFUZZ,
     _HEDGE_CODES,
+    _HEDGE_WARNING,
     _IMP,
     _MFS,
     _OR,
@@ -34,11 +36,11 @@ from .common import (
     text_of,
 )
 
-_CODES_TEXT = ", ".join(f"{c:g} {' '.join(h)}" for c, h in _HEDGE_CODES.items())
-
 
 class _Reader(_Grammar):
     """Builds the system from the parsed sections."""
+
+    hedged = False  # whether a hedge code has been read (and said)
 
     def method(self, system: _Section, key: str, table: dict, kind: str) -> str:
         if key not in system.keys:
@@ -118,11 +120,7 @@ class _Reader(_Grammar):
         m = _MF_VALUE.match(value)
         if not m:
             self.fail(line, f"MF{k} of {var!r}: expected 'name':'type',[parameters]")
-        name, mf_type, text = (
-            unquoted(m.group(1)),
-            m.group(2).strip(),
-            m.group(3),
-        )
+        name, mf_type, text = unquoted(m.group(1)), m.group(2).strip(), m.group(3)
         mf = _MFS.get(mf_type.lower())
         if mf is None:
             self.fail(
@@ -225,6 +223,9 @@ class _Reader(_Grammar):
                     f"fuzzylite's hedge codes: {_CODES_TEXT})",
                 )
             hedges = codes[0]
+            if not self.hedged:
+                self.hedged = True
+                self.warn(line, _HEDGE_WARNING)
         if abs(k) > len(v.terms):
             self.fail(
                 line,

@@ -74,7 +74,10 @@ hedges as the fraction of a rule's index: ``.01`` seldom, ``.05`` somewhat, ``.2
 very, ``.3`` extremely, ``.4`` very very, so ``-2.3`` is "not extremely" the second
 MF, with conclusions' hedges carried as in ``fuzzyjax.io.fll``) are read too;
 ``save_fis`` writes them only with ``fuzzylite_mfs=True``, since MATLAB cannot read
-them.
+them. A file with hedge codes gets one ``FisWarning``: Octave's fuzzy-logic-toolkit
+raises a degree to the power ``round(100 f) / 10`` for a fraction ``f``, the same
+hedge for ``.05``, ``.2`` and ``.4`` but not for ``.01`` and ``.3``. Octave's norm
+names ``algebraic_product`` and ``algebraic_sum`` are read as ``prod`` and ``probor``.
 
 Open shoulders: our trapezoids with ``a = b = -inf`` or ``c = d = inf`` are written as
 ``trapmf [-Inf -Inf c d]`` / ``[a b Inf Inf]``. MATLAB's ``trapmf`` evaluates these as
