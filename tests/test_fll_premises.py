@@ -195,9 +195,14 @@ def test_premises_that_do_not_parse_name_the_reason():
         ("a is lo and", "found the end of the premise"),
         ("or a is lo", "found 'or'"),
         ("( )", "found ')'"),
+        ("( " * 65 + "a is lo" + " )" * 65, "nested deeper than 64"),
+        ("( " * 20000 + "a is lo" + " )" * 20000, "nested deeper than 64"),
     ]:
         with pytest.raises(PremiseError, match=re.escape(reason)):
             conjunctions(words.split())
+    assert conjunctions(("( " * 64 + "a is lo" + " )" * 64).split()) == [
+        [["a", "is", "lo"]]
+    ]
     pairs = " and ".join(f"( a is lo or b is {t} )" for t in ["hi", "mid"] * 5)
     with pytest.raises(PremiseError, match=str(MAX_CONJUNCTIONS)):
         conjunctions(pairs.split())

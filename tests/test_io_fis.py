@@ -25,6 +25,7 @@ from matlab_reference import evalfis, read
 import fuzzyjax as fj
 from fuzzyjax.io import FormatError, load_fis, save_fis
 from fuzzyjax.io import fis as fisio
+from fuzzyjax.io.common import REASON_CHARACTERS
 
 
 # ---------------------------------------------------------------------- round trips
@@ -209,6 +210,9 @@ def test_matlab_expressions_read_as_readfis_evaluates_them(text, want):
         ("1i", "unexpected 'i'"),
         ("2 ** 3", "unexpected '*'"),
         ("(" * 80 + "1" + ")" * 80, "nested deeper than 64"),
+        ("-" * 80 + "1", "nested deeper than 64"),  # signs nest too
+        ("-" * 20000 + "1", "nested deeper than 64"),  # (was a RecursionError)
+        ("2^" + "-" * 20000 + "1", "nested deeper than 64"),
     ],
 )
 def test_what_matlab_cannot_make_a_real_number_is_refused(text, reason):
@@ -218,6 +222,9 @@ def test_what_matlab_cannot_make_a_real_number_is_refused(text, reason):
         row(text)
     e = error_of(HAND_WRITTEN_MAMDANI.replace("[10 15 20]", f"[10 15 {text}]"))
     assert e.line == line_of(HAND_WRITTEN_MAMDANI, "'average'") and reason in e.reason
+    # A reason quoting a long stretch of the file keeps its start and its end.
+    assert len(e.reason) <= REASON_CHARACTERS + 40
+    assert e.reason.startswith("MF2 'average'") and e.reason.endswith(f"{reason})")
 
 
 def _random_expression(rng, depth: int = 0) -> str:

@@ -19,8 +19,10 @@ the conjunctions moves out through them into the aggregation.
 from __future__ import annotations
 
 # More conjunctions than this from one rule is refused (the normal form of a
-# conjunction of n disjunctions of two has 2^n of them).
+# conjunction of n disjunctions of two has 2^n of them), and so are parentheses
+# nested deeper than MAX_DEPTH (a PremiseError, not a recursion error).
 MAX_CONJUNCTIONS = 256
+MAX_DEPTH = 64
 
 
 class PremiseError(ValueError):
@@ -39,7 +41,7 @@ def conjunctions(words: list[str]) -> list[list[list[str]]]:
 
 class _Parser:
     def __init__(self, words):
-        self.words, self.at = words, 0
+        self.words, self.at, self.depth = words, 0, 0
 
     def peek(self):
         return self.words[self.at] if self.at < len(self.words) else None
@@ -66,11 +68,15 @@ class _Parser:
     def operand(self):
         word = self.peek()
         if word == "(":
-            self.at += 1
+            self.at, self.depth = self.at + 1, self.depth + 1
+            if self.depth > MAX_DEPTH:
+                raise PremiseError(
+                    f"parentheses nested deeper than {MAX_DEPTH} in the rule's premise"
+                )
             form = self.disjunction()
             if self.peek() != ")":
                 raise PremiseError("unbalanced parentheses in the rule's premise")
-            self.at += 1
+            self.at, self.depth = self.at + 1, self.depth - 1
             return form
         proposition = []
         while self.peek() not in (None, "and", "or", "(", ")"):

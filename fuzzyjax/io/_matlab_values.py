@@ -128,8 +128,6 @@ class _Parser:
         return self.tokens[self.at - 1]
 
     def sum(self, depth: int) -> float:
-        if depth > MAX_DEPTH:
-            raise ValueError(f"nested deeper than {MAX_DEPTH}")
         value = self.product(depth)
         while self.peek() in ("+", "-"):
             sign = self.take()[1]
@@ -144,7 +142,10 @@ class _Parser:
         return value
 
     def signed(self, depth: int, operand=None) -> float:
-        """Unary signs, then ``operand`` (a power; a primary in an exponent)."""
+        """Unary signs, then ``operand`` (a power; a primary in an exponent). Every
+        descent passes here: the depth is checked once, for signs and brackets."""
+        if depth > MAX_DEPTH:
+            raise ValueError(f"nested deeper than {MAX_DEPTH}")
         if self.peek() in ("+", "-"):
             sign = self.take()[1]
             value = self.signed(depth + 1, operand)

@@ -43,9 +43,21 @@ class FormatError(ValueError):
     def __init__(self, source, line: int | None, reason: str):
         self.source = str(source)
         self.line = line
-        self.reason = reason
+        self.reason = reason = _elided(reason)
         where = self.source if line is None else f"{self.source}, line {line}"
         super().__init__(f"{where}: {reason}")
+
+
+# A reason quoting a long stretch of a file keeps its start and its end.
+REASON_CHARACTERS = 400
+
+
+def _elided(reason: str) -> str:
+    if len(reason) <= REASON_CHARACTERS:
+        return reason
+    head, tail = REASON_CHARACTERS // 2, REASON_CHARACTERS // 4
+    left_out = len(reason) - head - tail
+    return f"{reason[:head]} ... ({left_out} characters) ... {reason[-tail:]}"
 
 
 def number(value: float, inf: str = "inf") -> str:
