@@ -133,9 +133,15 @@ def bisector(membership, z, default):
     return jnp.where(empty, default, z[index])
 
 
-def _maxima(membership):
+# Samples at the maximum: MATLAB's defuzz takes those equal to it (mf == max(mf));
+# fuzzylite's maximum defuzzifiers compare within its macheps, an absolute 1e-6
+# (Op::isEq), here against the set's maximum.
+FUZZYLITE_MACHEPS = 1e-6
+
+
+def _maxima(membership, slack=0.0):
     peak = jnp.max(membership, axis=-1, keepdims=True)
-    at_peak = membership >= peak * (1.0 - 1e-6)
+    at_peak = membership >= peak - slack
     return is_empty(jnp.sum(membership, axis=-1)), at_peak
 
 
@@ -165,13 +171,13 @@ def largest_of_maximum(membership, z, default):
 
 def leftmost_maximum(membership, z, default):
     """fuzzylite's SmallestOfMaximum: the leftmost maximum point."""
-    empty, at_peak = _maxima(membership)
+    empty, at_peak = _maxima(membership, FUZZYLITE_MACHEPS)
     return jnp.where(empty, default, z[jnp.argmax(at_peak, axis=-1)])
 
 
 def rightmost_maximum(membership, z, default):
     """fuzzylite's LargestOfMaximum: the rightmost maximum point."""
-    empty, at_peak = _maxima(membership)
+    empty, at_peak = _maxima(membership, FUZZYLITE_MACHEPS)
     last = z.shape[0] - 1 - jnp.argmax(at_peak[..., ::-1], axis=-1)
     return jnp.where(empty, default, z[last])
 
@@ -180,7 +186,7 @@ def middle_of_first_maximum(membership, z, default):
     """fuzzylite's MeanOfMaximum: the middle of the first run of maximum points
     (MATLAB's ``mom`` is the mean of all of them: the two differ where separate
     plateaus tie)."""
-    empty, at_peak = _maxima(membership)
+    empty, at_peak = _maxima(membership, FUZZYLITE_MACHEPS)
     first = jnp.argmax(at_peak, axis=-1)
     k = jnp.arange(z.shape[0])
     gap = ~at_peak & (k > first[..., None])  # below the peak after the first run

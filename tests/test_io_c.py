@@ -114,11 +114,38 @@ def _systems():
     ):
         cases["underflow-" + "-".join(ops.values())] = narrow_system(**ops)
     cases["inverted-bells"] = _inverted_bells()
+    cases["termless-input"] = _termless_input()
     for kind in ("mamdani", "sugeno"):
         cases[f"unconcluded-{kind}"] = _unconcluded(kind)
         cases[f"lock-range-{kind}"] = _lock_range(kind)
     cases.update(_examples())
     return cases
+
+
+def _termless_input():
+    """A Sugeno system with an input that has no terms, read by the linear
+    consequents only (MATLAB's NumMFs=0, as in its slcp1 demo)."""
+    x = fj.Variable(
+        "x",
+        (-1.0, 1.0),
+        (
+            fj.Term("neg", "triangle", (-2.0, -1.0, 1.0)),
+            fj.Term("pos", "triangle", (-1.0, 1.0, 2.0)),
+        ),
+    )
+    u = fj.Variable("u", (-200.0, 600.0), ())
+    y = fj.Variable(
+        "y",
+        (-10.0, 10.0),
+        (
+            fj.Term("a", "linear", (1.0, 0.01, 0.0)),
+            fj.Term("b", "linear", (-2.0, 0.002, 1.0)),
+        ),
+    )
+    rules = ("if x is neg then y is a", "if x is pos then y is b")
+    return fj.FuzzySystem(
+        (x, u), (y,), rules, kind="sugeno", defuzzifier="weighted_average"
+    )
 
 
 def _inverted_bells():
@@ -254,6 +281,7 @@ DOUBLE_NAMES = [
     "mamdani3-som",
     "mamdani6-rightmost_maximum",
     "sugeno0",
+    "termless-input",
     "oracle1",
     "anfis-sugeno",
     "far-clusters",
@@ -457,6 +485,7 @@ def test_the_cases_cover_every_feature():
     assert any(t.consequent.max(0).min() < 0 for t in tables)  # an output unconcluded
     variables = [v for s in systems for v in (*s.inputs, *s.outputs)]
     assert any(v.lock_range for v in variables)
+    assert any(not v.terms for s in systems for v in s.inputs)  # linear ones read it
     assert len([n for n in NAMES if n.startswith("fll:")]) > 20
 
 

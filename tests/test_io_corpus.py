@@ -11,6 +11,7 @@ from __future__ import annotations
 import csv
 import pathlib
 import warnings
+from dataclasses import replace
 
 import jax
 import jax.numpy as jnp
@@ -19,7 +20,7 @@ import pytest
 from matlab_reference import evalfis, read
 
 import fuzzyjax as fj
-from fuzzyjax.io import FormatError, load_fis
+from fuzzyjax.io import FormatError, fis, fll, load_fis
 
 CORPUS = pathlib.Path(__file__).parent / "corpus"
 with open(CORPUS / "MANIFEST.csv", newline="", encoding="utf-8") as f:
@@ -92,3 +93,48 @@ def test_file_is_refused_with_its_name_and_line(row):
     with pytest.raises(FormatError) as info:
         load_fis(path)
     assert info.value.source == str(path) and info.value.line is not None
+
+
+@pytest.mark.parametrize(
+    "row", [r for r in MANIFEST if r["class"] == "loads"], ids=lambda r: r["file"]
+)
+def test_file_saves_as_fis_and_fll_and_reads_back(row):
+    """What loads saves: as .fis and as .fll, read back to the same system (float64
+    parameters; a Sugeno system's implication and aggregation, which it does not
+    use and .fll does not hold, aside), or to one with the same outputs where a
+    shape is written as another (a triangle's infinite foot as trapmf's open
+    shoulder); .fll refuses only what fuzzylite cannot say, with the reason."""
+    with warnings.catch_warnings(), jax.enable_x64(True):
+        warnings.simplefilter("ignore")  # (what test_file_loads_... checks)
+        system, _ = load_fis(CORPUS / "fis" / row["file"])
+        params = system.init_params(jnp.float64)
+        back, back_params = fis.loads(fis.dumps(system, params))
+        _same_system(system, params, back, back_params)
+        try:
+            text = fll.dumps(system, params)
+        except ValueError as e:
+            assert any(why in str(e) for why in FLL_CANNOT_SAY), str(e)
+            return
+        back, back_params = fll.loads(text)
+        if system.kind == "sugeno":
+            back = replace(
+                back, implication=system.implication, aggregation=system.aggregation
+            )
+        _same_system(system, params, back, back_params)
+
+
+# What fuzzylite's .fll cannot hold (fuzzyjax.io.fll refuses it, saying so).
+FLL_CANNOT_SAY = ("concludes the complement of a set", "(MATLAB's, by absolute value)")
+
+
+def _same_system(system, params, back, back_params):
+    if back == system:
+        assert jax.tree.structure(params) == jax.tree.structure(back_params)
+        for a, b in zip(*map(jax.tree.leaves, (params, back_params)), strict=True):
+            np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
+        return
+    x = inputs_of(system)
+    np.testing.assert_array_equal(
+        np.asarray(fj.evaluate(back, back_params, jnp.asarray(x))),
+        np.asarray(fj.evaluate(system, params, jnp.asarray(x))),
+    )

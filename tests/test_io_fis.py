@@ -612,18 +612,30 @@ def test_default_other_than_the_midpoint_is_refused():
     fisio.dumps(midpoint, params)  # the midpoint is what MATLAB returns anyway
 
 
-def test_infinite_parameters_other_than_open_shoulders_are_refused():
-    x = fj.Variable(
-        "x", (0, 1), (fj.Term("a", "trapezoid", (-math.inf, 0.2, 0.4, 0.6)),)
-    )
+@pytest.mark.parametrize(
+    "shape, parameters, written",
+    [
+        ("trapezoid", (-math.inf, 2.0, 4.0, 6.0), "[-Inf -Inf 4 6]"),
+        ("trapezoid", (1.0, 2.0, 4.0, math.inf), "[1 2 Inf Inf]"),
+        ("triangle", (-math.inf, 2.0, 4.0), "[-Inf -Inf 2 4]"),
+        ("triangle", (1.0, 2.0, math.inf), "[1 2 Inf Inf]"),
+        ("triangle", (-math.inf, 2.0, math.inf), "[-Inf -Inf Inf Inf]"),
+    ],
+)
+def test_an_infinite_foot_is_written_as_an_open_shoulder(shape, parameters, written):
+    """A flank with an infinite foot is 1 up to its peak or shoulder (its limit):
+    it is written as trapmf with Inf, which MATLAB reads alike (its trimf with an
+    Inf foot is NaN on that flank, and loads here as the same limit)."""
+    x = fj.Variable("x", (0, 10), (fj.Term("a", shape, parameters),))
     y = fj.Variable("y", (0, 1), (fj.Term("b", "triangle", (0, 0.5, 1)),))
     system = fj.FuzzySystem((x,), (y,), ["if x is a then y is b"])
-    with pytest.raises(ValueError, match="infinite foot needs an infinite shoulder"):
-        fisio.dumps(system, system.init_params())
-    x2 = fj.Variable("x", (0, 1), (fj.Term("a", "triangle", (-math.inf, 0.2, 0.4)),))
-    system = fj.FuzzySystem((x2,), (y,), ["if x is a then y is b"])
-    with pytest.raises(ValueError, match="infinite parameters"):
-        fisio.dumps(system, system.init_params())
+    text = fisio.dumps(system, system.init_params())
+    assert f"'trapmf',{written}" in text
+    z = np.linspace(0, 10, 41)[:, None]
+    back, back_params = fisio.loads(text)
+    want = fj.evaluate(system, system.init_params(), z)
+    np.testing.assert_array_equal(fj.evaluate(back, back_params, z), want)
+    np.testing.assert_allclose(evalfis(read(text), z), want, atol=1e-6)
 
 
 def test_crossed_tuned_knots_are_refused_with_the_term_named():

@@ -107,3 +107,66 @@ def test_gradients_finite():
         jax.grad(lambda p: fj.evaluate(system, p, x).sum())(params)
     )
     assert all(np.isfinite(np.asarray(g)).all() for g in leaves)
+
+
+# A bell so flat on top that a wide run of its samples is within 1e-6 of its peak,
+# and only 0.5 <= z <= 1.5 equal to it in doubles (near-ties of this kind decide
+# the point in the corpus's som / lom files).
+FLAT_TOP = """\
+[System]
+Name='flat'
+Type='mamdani'
+NumInputs=1
+NumOutputs=1
+NumRules=1
+DefuzzMethod='{method}'
+
+[Input1]
+Name='x'
+Range=[0 1]
+NumMFs=1
+MF1='a':'trapmf',[-1 0 1 2]
+
+[Output1]
+Name='y'
+Range=[-5 5]
+NumMFs=1
+MF1='top':'gbellmf',[5 8 1]
+
+[Rules]
+1, 1 (1) : 1
+"""
+
+
+@pytest.mark.parametrize("method", ["som", "lom", "mom"])
+def test_matlabs_maxima_are_the_samples_equal_to_the_maximum(method):
+    """MATLAB's defuzz takes the samples where mf == max(mf), with no tolerance:
+    the flat bell's maximum points are 0.5 ... 1.5 (a tolerance of 1e-6 of the peak
+    took -1.1 ... 3.1, giving lom 3.1 and som 0)."""
+    from matlab_reference import evalfis, read
+
+    text = FLAT_TOP.format(method=method)
+    system, params = fis.loads(text)
+    x = np.array([[0.5], [0.25]])
+    want = evalfis(read(text), x)
+    np.testing.assert_allclose(ours(system, x), want, atol=1e-12)
+    assert want[0, 0] == {"som": 0.5, "lom": 1.5, "mom": 1.0}[method]
+
+
+def test_fuzzylites_maxima_are_within_its_absolute_macheps():
+    """fuzzylite compares memberships within an absolute 1e-6 (Op::isEq): plateaus
+    at 0.0100005 and 0.01 tie for its LargestOfMaximum and MeanOfMaximum, where a
+    tolerance relative to the peak (1e-8 here) told them apart."""
+    text = TEXT.replace("term: lo Ramp 1 0", "term: lo Ramp 0 0.99995")
+    x = np.array([[0.01]])  # lo: 0.0100005, hi: 0.01
+    for fuzzylite_name, ours_name in [
+        ("LargestOfMaximum", "rightmost_maximum"),
+        ("SmallestOfMaximum", "leftmost_maximum"),
+        ("MeanOfMaximum", "middle_of_first_maximum"),
+    ]:
+        engine = text.replace("MeanOfMaximum 100", f"{fuzzylite_name} 100")
+        system, _ = fll.loads(engine)
+        assert system.defuzzifier == ours_name
+        np.testing.assert_allclose(ours(system, x), pyfuzzylite(engine, x), atol=1e-12)
+    rightmost = fll.loads(text.replace("MeanOfMaximum", "LargestOfMaximum"))[0]
+    assert float(ours(rightmost, x)[0, 0]) > 8.0  # the lower plateau, on the right

@@ -65,8 +65,11 @@ def test_files_write_and_read_them_back():
 
 def test_where_they_have_no_meaning_they_are_refused():
     system = linear_system()
-    with pytest.raises(ValueError, match="input 'u' without terms"):
-        dumps_c(system, system.init_params())
+    # The C export reads such an input in the linear consequents only (its values
+    # against fj.evaluate: tests/test_io_c.py, "termless-input").
+    code = dumps_c(system, system.init_params())
+    assert "_IN_u 1 /* u on [-1, 1]; no terms */" in code.header
+    assert "mu1[" not in code.source
     with pytest.raises(ValueError, match="output 'y' has no terms"):
         fj.FuzzySystem(
             system.inputs[:1],

@@ -48,6 +48,8 @@ class Writer(OutputWriter, LogFiringWriter, UnderflowWriter):
         text = f"{names.comment(v.name)} on [{lo:g}, {hi:g}]"
         if unit:
             text += f" {names.comment(unit)}"
+        if not v.terms:  # (an input that only linear consequents read)
+            return f"{text}; no terms"
         labels = ", ".join(t.label for t in v.terms)
         return f"{text}; terms {names.comment(labels)}"
 

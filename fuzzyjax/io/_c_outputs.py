@@ -21,7 +21,9 @@ from ..rule_tables import concluded_set
 from . import _c_names as names
 from ._c_terms import CType
 
-PEAK_SLACK = 1.0 - 1e-6  # as fuzzyjax.defuzzify._maxima: samples at the maximum
+# Samples at the maximum, as fuzzyjax.defuzzify._maxima: equal to it for MATLAB's
+# mom / som / lom, within fuzzylite's macheps for fuzzylite's defuzzifiers.
+MATLAB_MAXIMA = ("mom", "som", "lom")
 
 
 def values(block, dtype):
@@ -225,9 +227,10 @@ class OutputWriter:
                 f"            out[{o}] = {zt}[g];",
             ]
             return lines + end
+        slack = 0.0 if method in MATLAB_MAXIMA else dz.FUZZYLITE_MACHEPS
         lines += [
             "            (void)inv;",
-            f"            const {T} cut = peak * {self.lit(PEAK_SLACK)};",
+            f"            const {T} cut = peak - {self.lit(slack)};",
         ]
         if method == "mom":
             lines += [

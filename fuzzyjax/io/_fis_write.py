@@ -54,13 +54,16 @@ def _mf_line(k, var, term, label, fuzzylite_mfs) -> str:
             "(pass fuzzylite_mfs=True to write fuzzylite's extension)"
         )
     p = term.parameters
-    if term.shape == "trapezoid":
-        a, b, c, d = p
-        if (math.isinf(a) and a != b) or (math.isinf(d) and c != d):
-            _refuse(
-                f"{where}: an infinite foot needs an infinite shoulder too "
-                f"(a = b = -inf or c = d = inf), got {p}"
-            )
+    if term.shape in ("triangle", "trapezoid") and not all(map(math.isfinite, p)):
+        # An infinite foot makes its flank 1 up to the peak or shoulder: an open
+        # shoulder, which MATLAB's trapmf writes with Inf (its trimf with an Inf
+        # foot is NaN on that flank).
+        a, b, c, d = (p[0], p[1], p[1], p[2]) if len(p) == 3 else p
+        if math.isinf(a):
+            a = b = -math.inf
+        if math.isinf(d):
+            c = d = math.inf
+        p, mf_name, mf = (a, b, c, d), "trapmf", _MFS["trapmf"]
     elif not all(math.isfinite(x) for x in p) and not (
         term.shape == "binary" and math.isfinite(p[0])  # (a side: +-Inf)
     ):

@@ -180,8 +180,8 @@ def check_exportable(system: FuzzySystem) -> None:
     for label, variables in (("input", system.inputs), ("output", system.outputs)):
         for v in variables:
             _check_fields(v, f"{label} {v.name!r}:")
-            if not v.terms:
-                _refuse(f"{label} {v.name!r} without terms")
+            if not v.terms and label == "output":  # (inputs read by linear ones)
+                _refuse(f"output {v.name!r} without terms")
             for t in v.terms:
                 _check_fields(t, f"{label} {v.name!r}, term {t.name!r}:")
                 if label == "input" and t.shape not in INPUT_SHAPES:

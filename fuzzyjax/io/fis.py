@@ -82,7 +82,11 @@ names ``algebraic_product`` and ``algebraic_sum`` are read as ``prod`` and ``pro
 Open shoulders: our trapezoids with ``a = b = -inf`` or ``c = d = inf`` are written as
 ``trapmf [-Inf -Inf c d]`` / ``[a b Inf Inf]``. MATLAB's ``trapmf`` evaluates these as
 flat at 1 beyond the shoulder (``x >= b`` gives 1 before any division). ``Inf``,
-``-Inf``, ``inf`` and ``-inf`` are all read.
+``-Inf``, ``inf`` and ``-inf`` are all read. A triangle's or trapezoid's infinite foot
+alone makes its flank 1 up to the peak or shoulder (the flank's limit; MATLAB's
+``trimf [-Inf b c]`` loads so): it is written as that open shoulder,
+``trapmf [-Inf -Inf b c]``, since MATLAB's ``trimf`` is NaN on a flank with an
+infinite foot.
 
 The output grid (``resolution``, ``grid``) is not part of a ``.fis``: MATLAB's
 ``evalfis`` samples each output range at 101 end-point-inclusive points unless told
@@ -101,7 +105,7 @@ interval type-2 system (MATLAB's ``mamfistype2`` / ``sugfistype2`` files, with a
 ``TypeReductionMethod``). Refused when saving: a
 default output value other than the range's midpoint (MATLAB has no default; it returns
 the midpoint), shapes MATLAB lacks (unless ``fuzzylite_mfs``), infinite parameters other
-than trapezoid open shoulders, names containing a quote or a line break, a defuzzifier
+than the feet and shoulders of triangles and trapezoids, names containing a quote or a line break, a defuzzifier
 or a resolution per output (a ``.fis`` has one of each for the whole system).
 """
 
