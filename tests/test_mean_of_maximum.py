@@ -10,6 +10,7 @@ import fuzzylite as fl
 import jax
 import numpy as np
 import pytest
+from test_io_matlab import PLATEAU
 
 import fuzzyjax as fj
 from fuzzyjax.io import fis, fll
@@ -112,30 +113,10 @@ def test_gradients_finite():
 # A bell so flat on top that a wide run of its samples is within 1e-6 of its peak,
 # and only 0.5 <= z <= 1.5 equal to it in doubles (near-ties of this kind decide
 # the point in the corpus's som / lom files).
-FLAT_TOP = """\
-[System]
-Name='flat'
-Type='mamdani'
-NumInputs=1
-NumOutputs=1
-NumRules=1
-DefuzzMethod='{method}'
-
-[Input1]
-Name='x'
-Range=[0 1]
-NumMFs=1
-MF1='a':'trapmf',[-1 0 1 2]
-
-[Output1]
-Name='y'
-Range=[-5 5]
-NumMFs=1
-MF1='top':'gbellmf',[5 8 1]
-
-[Rules]
-1, 1 (1) : 1
-"""
+FLAT_TOP = PLATEAU.replace("Range=[-1 1]", "Range=[-5 5]").replace(
+    "MF1='low':'trapmf',[-1 -0.8 -0.2 0]", "MF1='top':'gbellmf',[5 8 1]"
+)
+assert "gbellmf" in FLAT_TOP and "[-5 5]" in FLAT_TOP
 
 
 @pytest.mark.parametrize("method", ["som", "lom", "mom"])
