@@ -76,31 +76,43 @@ def log_strengths(
 
     For AND rules the sum (``conjunction="min"``: the minimum) of the logs of the
     clauses' degrees (``1 - d`` for NOT), plus the log of the weight, each rule's
-    clauses gathered from ``gathered.side_by_side``; for OR
-    rules the log of ``gathered.rule_strengths``. ``fired`` is false where a degree
-    (or the weight) is 0 or the rule tests a NaN input (whose degrees, negated or
-    not, are 0) or the strength is below ``FLOOR``; there the log means nothing.
+    clauses gathered from ``gathered.side_by_side``; for OR rules with ``max`` OR
+    the largest of their clauses' logs (Gaussians' exact, as in AND rules), for
+    other OR rules the log of ``gathered.rule_strengths``. ``fired`` is false where
+    a degree (or the weight) is 0 or the rule tests a NaN input (whose degrees,
+    negated or not, are 0), where no clause of an OR rule has a degree, or where
+    the strength is below ``FLOOR``; there the log means nothing.
     """
     tables = system.tables
     values, columns = side_by_side(system, inputs, x)
     logs, positive = _with_gaussian_logs(
         system, inputs, x, safe_log(values), values > 0
     )
-    total = fired = None
+    or_max = tables.is_or.any() and system.or_method == "max"
+    low = jnp.asarray(-jnp.finfo(logs.dtype).max, logs.dtype)
+    total = fired = largest = some = None
     for c in range(columns.shape[1]):
         column = jnp.asarray(columns[:, c])
         term, hit = jnp.take(logs, column, axis=1), jnp.take(positive, column, axis=1)
         if total is None:
-            total = term
+            total, fired = term, hit
         else:
             total = jnp.minimum(total, term) if conjunction == "min" else total + term
-        fired = hit if fired is None else fired & hit
-    w = clipped_weights(weights)
-    total, fired = total + safe_log(w), fired & (w > 0)
-    if tables.is_or.any():
-        strength = rule_strengths(system, inputs, weights, x)
+            fired = fired & hit
+        if or_max:  # (an OR rule's padding is a column of zeros: never a hit)
+            term = jnp.where(hit, term, low)
+            largest = term if largest is None else jnp.maximum(largest, term)
+            some = hit if some is None else some | hit
+    if or_max:
+        total = jnp.where(tables.is_or, largest, total)
+        fired = jnp.where(tables.is_or, some, fired)
+    elif tables.is_or.any():
+        unweighted = jnp.ones_like(clipped_weights(weights))  # (added below)
+        strength = rule_strengths(system, inputs, unweighted, x)
         total = jnp.where(tables.is_or, safe_log(strength), total)
         fired = jnp.where(tables.is_or, strength > 0, fired)
+    w = clipped_weights(weights)
+    total, fired = total + safe_log(w), fired & (w > 0)
     return total, fired & (total > FLOOR)
 
 

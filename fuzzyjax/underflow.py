@@ -8,12 +8,13 @@ doubles still give the centroid of the sets clipped at those tiny levels.
 
 For such a row, the aggregated set is taken in log space: each rule's log strength
 (the minimum or the sum of its clauses' log degrees, Gaussians' exactly:
-``-((x - mean) / sigma)^2 / 2``), the implied sets' logs (``min(log a, log mu)`` for
-``min`` implication, ``log a + log mu`` for ``product``), their maximum (``max``
-aggregation) or log-sum-exp (the s-norms that add tiny degrees: ``sum``, ``probor``,
-the bounded, normalised, Einstein and Hamacher sums), and the set relative to its
-largest sample, ``exp(L - max L)``. Every Mamdani defuzzifier is invariant to that
-common scale, so the output is the one the exact set gives.
+``-((x - mean) / sigma)^2 / 2``; for an OR rule the largest of them), the
+implied sets' logs (``min(log a, log mu)`` for ``min`` implication, ``log a + log
+mu`` for ``product``), their maximum (``max`` aggregation) or log-sum-exp (the
+s-norms that add tiny degrees: ``sum``, ``probor``, the bounded, normalised,
+Einstein and Hamacher sums), and the set relative to its largest sample, ``exp(L -
+max L)``. Every Mamdani defuzzifier is invariant to that common scale, so the
+output is the one the exact set gives.
 
 It applies (``applies``, static) to Mamdani outputs with a rule that may fire below
 that range on the inputs' universes (a Gaussian clause narrow for its universe),

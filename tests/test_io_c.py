@@ -111,6 +111,7 @@ def _systems():
         dict(),
         dict(implication="product", aggregation="sum"),
         dict(aggregation="probor", defuzzifier="mom"),
+        dict(connective="or"),  # (OR rules: their clauses' largest log)
     ):
         cases["underflow-" + "-".join(ops.values())] = narrow_system(**ops)
     cases["inverted-bells"] = _inverted_bells()
@@ -286,6 +287,7 @@ DOUBLE_NAMES = [
     "anfis-sugeno",
     "far-clusters",
     "underflow-",
+    "underflow-or",
     "fll:mamdani/SimpleDimmer",
     "norms1",
     "norms4",
@@ -575,6 +577,8 @@ def test_rows_that_fire_below_floats_range_equal_evaluate(name, float_drivers):
     tiny total would let pass)."""
     system, params = case(name, jnp.float32)
     x = ROWS.astype(np.float32)
+    if name.endswith("-or"):  # (OR rules fire above float's range more often)
+        x = np.random.default_rng(1).uniform(0, 1, (2000, 2)).astype(np.float32)
     low = underflowed(system, x)
     assert low.sum() >= 40  # the case is there
     y_ref = np.asarray(fj.evaluate(system, params, x))

@@ -16,11 +16,17 @@ from fuzzyjax.io import fis as fisio
 
 
 def narrow_system(
-    and_method="min", implication="min", aggregation="max", width=0.01, **kw
+    and_method="min",
+    implication="min",
+    aggregation="max",
+    width=0.01,
+    connective="and",
+    **kw,
 ):
     """Two inputs of narrow Gaussians (sigma ``width`` and more on [0, 1]), one
     triangle output of four sets: between the centres every degree is far below
-    float32's range."""
+    float32's range. ``connective="or"`` makes the first and third rules OR rules
+    (max OR)."""
 
     def gaussians(name):
         return fj.Variable(
@@ -43,9 +49,9 @@ def narrow_system(
     rules = [
         fj.parse_rule(text)
         for text in (
-            "if x1 is a and x2 is c then y is A",
+            f"if x1 is a {connective} x2 is c then y is A",
             "if x1 is b and x2 is b then y is B",
-            "if x1 is c and x2 is a then y is D",
+            f"if x1 is c {connective} x2 is a then y is D",
             "if x1 is c and x2 is c then y is C",
             "if x1 is a and x2 is a then y is D",
         )
@@ -89,6 +95,8 @@ def underflowed(system, x):
         dict(and_method="product"),
         dict(defuzzifier="mom"),
         dict(defuzzifier="lom"),
+        dict(connective="or"),  # (an OR rule's log: its clauses' largest)
+        dict(connective="or", and_method="product", implication="product"),
     ],
     ids=lambda d: "-".join(d.values()) or "min-min-max",
 )
@@ -97,7 +105,9 @@ def test_rows_below_float32s_range_get_matlabs_double_outputs(operators):
     # whose half falls on a sample only up to 1e-32 of it, the reference's exactly
     # rounded areas and doubles' running sums break the tie apart.)
     system = narrow_system(**operators)
-    x = ROWS
+    x = ROWS  # (an OR rule fires above float32's range more often: more rows)
+    if operators.get("connective") == "or":
+        x = np.random.default_rng(1).uniform(0, 1, (2000, 2))
     low = underflowed(system, x)
     assert low.sum() >= 40  # the case is there
     want = reference(system, x)

@@ -4,7 +4,7 @@ Where ``log_firing.applies`` holds, each output takes its activations from the s
 of the logs of the clauses' degrees (``NAME_log_strengths``), relative to the largest
 of its rules', as ``fj.evaluate`` does (a rule below ``log_firing.FLOOR`` does not
 fire). With ``min`` AND (for ``_c_underflow``) a rule's log is the minimum of its
-clauses' logs.
+clauses' logs; with ``max`` OR an OR rule's is the largest of its clauses' logs.
 """
 
 from __future__ import annotations
@@ -37,9 +37,10 @@ class LogFiringWriter:
         zero, one = self.lit(0), self.lit(1)
         used = [i for i in range(len(s.inputs)) if (tables.antecedent[:, i] >= 0).any()]
         exact = self._gaussian_logs()
-        linear = any(  # an AND clause whose log is taken from its degree
+        or_max = s.or_method == "max"  # (OR rules in log space, else from strength)
+        linear = any(  # a clause whose log is taken from its degree
             k >= 0 and ((i, k) not in exact or tables.negated[r, i])
-            for r in np.flatnonzero(~tables.is_or)
+            for r in np.flatnonzero(~tables.is_or | or_max)
             for i, k in enumerate(tables.antecedent[r])
         )
         lines = [
@@ -69,28 +70,45 @@ class LogFiringWriter:
                 return f"    logs[{r}] = {log} < logs[{r}] ? {log} : logs[{r}];"
             return f"    logs[{r}] += {log};"
 
+        def or_(r, hit, log):  # the largest log of rule r's clauses with a degree
+            return (
+                f"    if ({hit} && (!fired[{r}] || {log} > logs[{r}])) {{\n"
+                f"        logs[{r}] = {log};\n        fired[{r}] = 1;\n    }}"
+            )
+
         for r, rule in enumerate(s.rules):
             lines.append(f"    /* {r + 1}. {names.comment(rule)} */")
-            if tables.is_or[r]:
+            is_or = bool(tables.is_or[r])
+            if is_or and not or_max:
                 lines += [
                     f"    fired[{r}] = strength[{r}] > {zero};",
                     f"    logs[{r}] = fired[{r}] ? {self._log(f'strength[{r}]')} : "
                     f"{zero};",
                 ]
                 continue
-            lines += [f"    logs[{r}] = {zero};", f"    fired[{r}] = 1;"]
+            lines += [f"    logs[{r}] = {zero};", f"    fired[{r}] = {int(not is_or)};"]
             for i, k in enumerate(tables.antecedent[r]):
                 if k < 0:
                     continue
                 if (i, k) in exact and not tables.negated[r, i]:  # the exact log
-                    lines += [
-                        f"    fired[{r}] = fired[{r}] && near{i}_{k};",
-                        and_(r, f"{self.lit(-0.5)} * (t{i}_{k} * t{i}_{k})"),
-                    ]
+                    log = f"{self.lit(-0.5)} * (t{i}_{k} * t{i}_{k})"
+                    lines += (
+                        [or_(r, f"near{i}_{k}", f"({log})")]
+                        if is_or
+                        else [
+                            f"    fired[{r}] = fired[{r}] && near{i}_{k};",
+                            and_(r, log),
+                        ]
+                    )
                     continue
                 m = f"mu{i}[{k}]"
+                lines.append(
+                    f"    c = {f'{one} - {m}' if tables.negated[r, i] else m};"
+                )
+                if is_or:
+                    lines.append(or_(r, f"!missing{i} && c > {zero}", self._log("c")))
+                    continue
                 lines += [
-                    f"    c = {f'{one} - {m}' if tables.negated[r, i] else m};",
                     f"    fired[{r}] = fired[{r}] && !missing{i} && c > {zero};",
                     and_(r, f"(c > {zero} ? {self._log('c')} : {zero})"),
                 ]
@@ -109,7 +127,8 @@ class LogFiringWriter:
         rules test unnegated, wider than ``min_width``: their logs are taken exactly
         (``side_by_side.gaussian_logs``), within ``reach`` (``LOG_REACH`` sigmas)."""
         s, tables = self.s, self.s.tables
-        tested = (tables.antecedent >= 0) & ~tables.negated & ~tables.is_or[:, None]
+        in_logs = ~tables.is_or if s.or_method != "max" else np.ones_like(tables.is_or)
+        tested = (tables.antecedent >= 0) & ~tables.negated & in_logs[:, None]
         rules, inputs = np.nonzero(tested)
         pairs = set(zip(inputs, tables.antecedent[rules, inputs], strict=True))
         found = {}

@@ -105,8 +105,9 @@ interval type-2 system (MATLAB's ``mamfistype2`` / ``sugfistype2`` files, with a
 ``TypeReductionMethod``). Refused when saving: a
 default output value other than the range's midpoint (MATLAB has no default; it returns
 the midpoint), shapes MATLAB lacks (unless ``fuzzylite_mfs``), infinite parameters other
-than the feet and shoulders of triangles and trapezoids, names containing a quote or a line break, a defuzzifier
-or a resolution per output (a ``.fis`` has one of each for the whole system).
+than the feet and shoulders of triangles and trapezoids, names containing a quote or a
+line break, a defuzzifier or a resolution per output (a ``.fis`` has one of each for
+the whole system).
 """
 
 from __future__ import annotations
