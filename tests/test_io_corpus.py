@@ -3,7 +3,8 @@
 independent evaluation with MATLAB's semantics (``tests/matlab_reference.py``: its
 own reader, MATLAB's membership functions, ``evalfis``'s 101-point grid) within 1e-6
 of each output's range (or of its largest value, where the outputs lie far outside
-the range) in float64 and 1 % in float32; each malformed one is refused with its file
+the range) in float64 and 1 % in float32, on random inputs and inputs at the terms'
+knots; each malformed one is refused with its file
 and line."""
 
 from __future__ import annotations
@@ -43,10 +44,19 @@ def test_load_fraction_of_well_formed_files():
     assert len(loaded) / len(WELL_FORMED) >= 0.95
 
 
-def inputs_of(system, seed=0):
+def inputs_of(system, seed=0, knots=False):
+    """``ROWS`` random inputs in the universes; with ``knots``, each entry is one of
+    its input's knots (the terms' parameters in the universe, and its ends) with
+    probability 1/2, where ties and zero degrees decide the output."""
     lo = np.array([v.universe[0] for v in system.inputs])
     hi = np.array([v.universe[1] for v in system.inputs])
-    return np.random.default_rng(seed).uniform(lo, hi, (ROWS, len(lo)))
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(lo, hi, (ROWS, len(lo)))
+    for j, v in enumerate(system.inputs if knots else ()):
+        points = {float(q) for t in v.terms for q in t.parameters if np.isfinite(q)}
+        points = sorted({q for q in points if lo[j] <= q <= hi[j]} | {lo[j], hi[j]})
+        x[:, j] = np.where(rng.random(ROWS) < 0.5, rng.choice(points, ROWS), x[:, j])
+    return x
 
 
 @pytest.mark.parametrize(
@@ -67,7 +77,7 @@ def test_file_loads_and_agrees_with_matlab_semantics(row):
     allowed += ("is ignored, as readfis ignores it",)
     for message in said:
         assert any(a in message for a in allowed), message
-    x = inputs_of(system)
+    x = inputs_of(system, knots=True)
     want = evalfis(read(path.read_text(encoding="utf-8")), x)
     # Each output's range, or its largest magnitude where the outputs lie far
     # outside it (an ANFIS model's linear consequents; an output Range=[0 0]).
@@ -82,7 +92,15 @@ def test_file_loads_and_agrees_with_matlab_semantics(row):
     got32 = np.asarray(
         fj.evaluate(system, system.init_params(jnp.float32), x.astype(np.float32))
     )
-    np.testing.assert_array_less(np.abs(got32 - want) / span, 1e-2)
+    # At a knot, a tie that doubles resolve may fall the other way in float32: a
+    # maximum defuzzifier's output then moves by one of evalfis's 100 grid steps, 1 %
+    # of the range (and float32's rounding of the grid).
+    maxima = [
+        system.defuzzifier_of(o) in ("mom", "som", "lom") for o in range(len(span))
+    ]
+    allowed = np.where(maxima, 1e-2 * (1 + 1e-5), 1e-2)
+    error = np.abs(got32 - want) / span
+    np.testing.assert_array_less(error, np.broadcast_to(allowed, error.shape))
 
 
 @pytest.mark.parametrize(
