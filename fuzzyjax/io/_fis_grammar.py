@@ -69,6 +69,7 @@ class _Grammar:
         self.by_key: dict[tuple[str, int], _Section] = {}
         self.grid_options: dict[str, str] = {}
         self.counts: dict[str, int] = {}  # sections of each name read so far
+        self.said: set[str] = set()  # the reasons given by warn_once
 
     def fail(self, line, reason):
         raise FormatError(self.source, line, reason)
@@ -82,6 +83,12 @@ class _Grammar:
         warnings.warn(
             f"{self.source}, line {line}: {reason}", FisWarning, stacklevel=level
         )
+
+    def warn_once(self, line, reason):
+        """``warn``, the first time the file gives ``reason``."""
+        if reason not in self.said:
+            self.said.add(reason)
+            self.warn(line, reason)
 
     def fail_end(self, reason):
         raise FormatError(

@@ -40,8 +40,6 @@ from .common import (
 class _Reader(_Grammar):
     """Builds the system from the parsed sections."""
 
-    hedged = False  # whether a hedge code has been read (and said)
-
     def method(self, system: _Section, key: str, table: dict, kind: str) -> str:
         if key not in system.keys:
             return table[_DEFAULTS[kind][key]]
@@ -223,9 +221,7 @@ class _Reader(_Grammar):
                     f"fuzzylite's hedge codes: {_CODES_TEXT})",
                 )
             hedges = codes[0]
-            if not self.hedged:
-                self.hedged = True
-                self.warn(line, _HEDGE_WARNING)
+            self.warn_once(line, _HEDGE_WARNING)
         if abs(k) > len(v.terms):
             self.fail(
                 line,
