@@ -137,6 +137,7 @@ def bisector(membership, z, default):
 # fuzzylite's maximum defuzzifiers compare within its macheps, an absolute 1e-6
 # (Op::isEq), here against the set's maximum.
 FUZZYLITE_MACHEPS = 1e-6
+MATLAB_MAXIMA = ("mom", "som", "lom")  # the others: fuzzylite's, within its macheps
 
 
 def _maxima(membership, slack=0.0):

@@ -106,12 +106,11 @@ def log_strengths(
     if or_max:
         total = jnp.where(tables.is_or, largest, total)
         fired = jnp.where(tables.is_or, some, fired)
-    elif tables.is_or.any():
-        unweighted = jnp.ones_like(clipped_weights(weights))  # (added below)
-        strength = rule_strengths(system, inputs, unweighted, x)
+    w = clipped_weights(weights)
+    if not or_max and tables.is_or.any():  # (the weight is added below)
+        strength = rule_strengths(system, inputs, jnp.ones_like(w), x)
         total = jnp.where(tables.is_or, safe_log(strength), total)
         fired = jnp.where(tables.is_or, strength > 0, fired)
-    w = clipped_weights(weights)
     total, fired = total + safe_log(w), fired & (w > 0)
     return total, fired & (total > FLOOR)
 

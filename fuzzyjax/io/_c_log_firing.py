@@ -127,7 +127,7 @@ class LogFiringWriter:
         rules test unnegated, wider than ``min_width``: their logs are taken exactly
         (``side_by_side.gaussian_logs``), within ``reach`` (``LOG_REACH`` sigmas)."""
         s, tables = self.s, self.s.tables
-        in_logs = ~tables.is_or if s.or_method != "max" else np.ones_like(tables.is_or)
+        in_logs = ~tables.is_or | (s.or_method == "max")  # (as log_function's rules)
         tested = (tables.antecedent >= 0) & ~tables.negated & in_logs[:, None]
         rules, inputs = np.nonzero(tested)
         pairs = set(zip(inputs, tables.antecedent[rules, inputs], strict=True))

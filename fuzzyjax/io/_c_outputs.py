@@ -21,10 +21,6 @@ from ..rule_tables import concluded_set
 from . import _c_names as names
 from ._c_terms import CType
 
-# Samples at the maximum, as fuzzyjax.defuzzify._maxima: equal to it for MATLAB's
-# mom / som / lom, within fuzzylite's macheps for fuzzylite's defuzzifiers.
-MATLAB_MAXIMA = ("mom", "som", "lom")
-
 
 def values(block, dtype):
     """A parameter block ``{term: vector}`` as numpy arrays of ``dtype``."""
@@ -227,7 +223,8 @@ class OutputWriter:
                 f"            out[{o}] = {zt}[g];",
             ]
             return lines + end
-        slack = 0.0 if method in MATLAB_MAXIMA else dz.FUZZYLITE_MACHEPS
+        # Samples at the maximum, as fuzzyjax.defuzzify._maxima takes them.
+        slack = 0.0 if method in dz.MATLAB_MAXIMA else dz.FUZZYLITE_MACHEPS
         lines += [
             "            (void)inv;",
             f"            const {T} cut = peak - {self.lit(slack)};",
