@@ -53,6 +53,8 @@ discrete           ``(x1, y1, ..., xn, yn)``  linear between the points (``x``
 binary             ``(start, direction)``     1 from ``start`` on towards
                                               ``direction`` (either side), else 0
                                               (fuzzylite Binary)
+unordered_triangle ``(a, b, c)``, any order   fuzzylite's Triangle, branch by
+unordered_trapezoid ``(a, b, c, d)``          branch (``fuzzyjax.unordered``)
 constant           ``(c,)``                   Sugeno consequent ``c``
 linear             ``(k_1, ..., k_n, c)``     Sugeno consequent ``k . x + c``
 ================== ========================== ======================================
@@ -70,6 +72,7 @@ from .bounds import bounded_ratio as bounded_ratio
 from .bounds import gaussian_reach as gaussian_reach
 from .bounds import max_exponent as max_exponent
 from .bounds import min_width as min_width
+from .unordered import unordered_trapezoid, unordered_triangle
 
 # Bound on the bell's exponent b: far beyond any useful value, and 2 b log|t| stays
 # finite for every finite t.
@@ -309,6 +312,8 @@ SHAPES: dict[str, Shape] = {
     "cosine": Shape(cosine, ("center", "width"), False),
     "spike": Shape(spike, ("center", "width"), False),
     "concave": Shape(concave, ("inflection", "end"), False),
+    "unordered_triangle": Shape(unordered_triangle, ("a", "b", "c"), False),
+    "unordered_trapezoid": Shape(unordered_trapezoid, ("a", "b", "c", "d"), False),
 }
 
 # Sugeno consequents: functions of the crisp inputs, not membership functions.

@@ -27,6 +27,8 @@ MATLAB_SHAPES = (
     "sigmoid_product",
 )
 FUZZYLITE_ONLY_SHAPES = ("rectangle", "ramp", "cosine", "spike", "concave")
+# fuzzylite's Triangle / Trapezoid with vertices out of order (.fll and C, not .fis)
+UNORDERED_SHAPES = ("unordered_triangle", "unordered_trapezoid")
 
 
 def random_parameters(rng, shape, lo, hi):
@@ -67,6 +69,12 @@ def random_parameters(rng, shape, lo, hi):
         return (u(1)[0], 2 * width())
     if shape == "concave":
         return tuple(u(2)[:: rng.choice([-1, 1])])
+    if shape in UNORDERED_SHAPES:  # any order but the sorted one
+        n = 3 if shape == "unordered_triangle" else 4
+        order = rng.permutation(n)
+        if (order == np.arange(n)).all():
+            order = order[::-1]
+        return tuple(u(n)[order])
     raise AssertionError(shape)
 
 

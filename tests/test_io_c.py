@@ -27,6 +27,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 from _c_build import build, c_compilers, compilers, flags
+from io_systems import UNORDERED_SHAPES
 from test_io_fis import FUZZYLITE_ONLY_SHAPES, MATLAB_SHAPES, random_system
 from test_log_firing import anfis, far_clusters
 from test_oracles import random_spec, to_fuzzyjax
@@ -43,7 +44,7 @@ FLOAT_TOLERANCE = 1e-5  # of each output's range, float32
 DOUBLE_TOLERANCE = 1e-12  # of each output's range, double against float64
 EPS32, EPS64 = float(np.finfo(np.float32).eps), float(np.finfo(np.float64).eps)
 EXAMPLES = Path(__file__).parents[2] / "shared/oracles/fuzzylite-examples"
-ALL_SHAPES = MATLAB_SHAPES + FUZZYLITE_ONLY_SHAPES
+ALL_SHAPES = MATLAB_SHAPES + FUZZYLITE_ONLY_SHAPES + UNORDERED_SHAPES
 DEFUZZIFIERS = fj.defuzzify.MAMDANI_DEFUZZIFIERS
 
 pytestmark = [
@@ -369,6 +370,13 @@ def _aggregated(system, params, x):
     return np.asarray(sets.membership, np.float64)[:n], np.asarray(sets.grid)
 
 
+def _near_peak(mu, z, got, slack):
+    """Whether ``got`` is a sample where ``mu`` reaches its maximum, within 1e-6
+    and ``slack`` (``_valid_choice``'s loose maximum)."""
+    k = int(np.argmin(np.abs(z - got)))
+    return bool(mu[k] >= mu.max() * (1.0 - 1e-6) * (1 - slack))
+
+
 def _valid_choice(method, mu, z, got, slack):
     """Whether ``got`` is what ``method`` picks on ``mu`` with every comparison
     loosened by ``slack`` (relative): a tie that rounding may break either way."""
@@ -436,9 +444,15 @@ def _compare(system, params, x, y_c, y_ref, tolerance, eps, label):
                 delta = 8 * eps
                 ok = error[r, o] <= delta * ranges[o] / max(mu[j, o].sum(), 1e-30)
             elif system.kind == "mamdani":
-                ok = _valid_choice(
-                    system.defuzzifier, mu[j, o], z[o], y_c[r, o], 64 * eps
-                )
+                method, slack = system.defuzzifier, 64 * eps
+                ok = _valid_choice(method, mu[j, o], z[o], y_c[r, o], slack)
+                if not ok and method in ("som", "lom"):
+                    # A maximum that rounding decides (a plateau at 1 - a few ulps,
+                    # as probor leaves it), where fuzzyjax's own choice is not the
+                    # exact one either: any point of the plateau is MATLAB's.
+                    ok = _near_peak(mu[j, o], z[o], y_c[r, o], slack) and not (
+                        _valid_choice(method, mu[j, o], z[o], y_ref[r, o], slack)
+                    )
             else:
                 block = params.outputs[v.name]
                 largest = max(

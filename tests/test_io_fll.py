@@ -11,14 +11,19 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
-from io_systems import FUZZYLITE_ONLY_SHAPES, MATLAB_SHAPES, random_system
+from io_systems import (
+    FUZZYLITE_ONLY_SHAPES,
+    MATLAB_SHAPES,
+    UNORDERED_SHAPES,
+    random_system,
+)
 
 import fuzzyjax as fj
 from fuzzyjax.io import FormatError, load_fll, save_fll
 from fuzzyjax.io import fll as fllio
 from fuzzyjax.io.common import bake
 
-ALL_SHAPES = MATLAB_SHAPES + FUZZYLITE_ONLY_SHAPES
+ALL_SHAPES = MATLAB_SHAPES + FUZZYLITE_ONLY_SHAPES + UNORDERED_SHAPES
 
 
 def without_units(system):
@@ -359,7 +364,7 @@ def test_truncated_file_names_the_end_and_what_was_expected():
         ("  range: 0 10", "  range: 10 0", "finite lo <= hi"),
         ("  range: 0 10", "  range: 0 10\n  enabled: false", "disabled input 'food'"),
         ("  range: 0 10", "  range: 0 10\n  colour: red", "'colour' is not a key"),
-        ("Trapezoid 7 9 inf inf", "Trapezoid 9 7 inf inf", "non-decreasing"),
+        ("Trapezoid 7 9 inf inf", "SShape 9 7", "non-decreasing"),
         ("term: cheap Triangle", "term: cheap Constant 5 #", "Takagi-Sugeno output"),
         ("activation: Minimum", "activation: Sometimes 2", "activation 'Sometimes 2'"),
         ("activation: Minimum", "activation: Highest two", "rules 'two' is not valid"),

@@ -35,6 +35,8 @@ def random_term(rng, name, shape, lo, hi):
     elif shape == "discrete":
         xs, ys = np.sort(rng.uniform(lo, hi, 4)), rng.uniform(0, 1, 4)
         params = np.ravel(np.c_[xs, ys])
+    elif shape.startswith("unordered_"):
+        params = rng.permutation(np.sort(rng.uniform(lo, hi, len(spec.parameters))))
     elif shape == "binary":
         params = (c, c + w) if rng.uniform() < 0.5 else (c, c - w)
     else:  # concave

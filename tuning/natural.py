@@ -16,6 +16,9 @@ from fuzzyjax.membership import SHAPES
 
 EPS = 1e-6  # below this, (1 - u)^(1/m) is continued linearly (finite gradients)
 _PAIRS = ("sigmoid_difference", "sigmoid_product")
+# Vertices in any order: the peak (or the core's middle) and each other vertex's
+# signed offset from it.
+_UNORDERED = ("unordered_triangle", "unordered_trapezoid")
 
 
 def root(t, m: int):
@@ -43,6 +46,8 @@ def to_natural(t, q):
         return _chain_to(q)
     if t.shape == "discrete":  # the points' x as a chain, then their y
         return [*_chain_to(q[0::2]), *q[1::2]]
+    if t.shape in _UNORDERED:
+        return _offsets(q)
     if t.shape == "binary":
         return [q[0], s[0] * (q[1] - q[0])]
     if t.shape in ("gaussian", "cosine", "spike"):
@@ -72,6 +77,10 @@ def from_natural(t, loc, x, k: int):
         n = k // 2
         xs, ys = _chain_from(loc, x[: n - 1], n), x[n - 1 :]
         return [v for pair in zip(xs, ys, strict=True) for v in pair]
+    if t.shape in _UNORDERED:
+        if k == 3:
+            return [loc + x[0], loc, loc + x[1]]
+        return [loc + x[0], loc - x[1], loc + x[1], loc + x[2]]
     if t.shape == "binary":
         return [loc, loc + s[0] * x[0]]
     if t.shape in ("gaussian", "cosine", "spike"):
@@ -91,6 +100,15 @@ def from_natural(t, loc, x, k: int):
     if t.shape == "constant":
         return [loc]
     return list(x)
+
+
+def _offsets(q):
+    """Unordered vertices as the peak (or the core's middle) and the others' signed
+    offsets from it (the core's half width for the trapezoid's shoulders)."""
+    if len(q) == 3:
+        return [q[1], q[0] - q[1], q[2] - q[1]]
+    loc = 0.5 * (q[1] + q[2])
+    return [loc, q[0] - loc, 0.5 * (q[2] - q[1]), q[3] - loc]
 
 
 def _chain_to(q):
@@ -140,6 +158,8 @@ def extras(shape, q, span, io_spans):
         return (), gaps(q)
     if shape == "discrete":  # the gaps between the points' x, then each y
         return (), gaps(q[0::2]) + [(min(y, 0.0), max(y, 1.0)) for y in q[1::2]]
+    if shape in _UNORDERED:  # signed offsets from the location
+        return (), [(min(x, -span), max(x, span)) for x in _offsets(q)[1:]]
     if shape == "binary":  # the side is kept; the distance does not matter
         return (_sign(q[1] - q[0]),), [width(abs(q[1] - q[0]))]
     if shape in ("gaussian", "cosine", "spike"):

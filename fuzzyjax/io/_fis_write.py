@@ -46,7 +46,12 @@ def _mf_line(k, var, term, label, fuzzylite_mfs) -> str:
     where = f"{label} {var.name!r}, term {term.name!r}"
     mf_name = _SHAPE_TO_MF.get(term.shape)
     if mf_name is None:
-        _refuse(f"{where}: shape {term.shape!r} has no .fis membership function")
+        why = (
+            " (MATLAB's trimf and trapmf take their vertices in order)"
+            if term.shape.startswith("unordered_")
+            else ""
+        )
+        _refuse(f"{where}: shape {term.shape!r} has no .fis membership function{why}")
     mf = _MFS[mf_name]
     if not mf.matlab and not fuzzylite_mfs:
         _refuse(

@@ -32,7 +32,13 @@ _TERMS: dict[str, tuple[str, tuple[int, ...] | None]] = {
     "Constant": ("constant", (0,)),
     "Linear": ("linear", None),
 }
+# fuzzylite evaluates a Triangle or Trapezoid whose vertices are out of order branch
+# by branch (``fuzzyjax.unordered``): such a term loads as this shape.
+_UNORDERED = {"triangle": "unordered_triangle", "trapezoid": "unordered_trapezoid"}
 _SHAPE_TO_TERM = {shape: name for name, (shape, _) in _TERMS.items()}
+_SHAPE_TO_TERM.update(
+    {ours: _SHAPE_TO_TERM[shape] for shape, ours in _UNORDERED.items()}
+)
 
 _TNORMS = {
     "Minimum": "min",

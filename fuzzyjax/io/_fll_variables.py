@@ -11,6 +11,7 @@ from ..variable import Term, Variable, unique_names
 from ._fll_format import (
     _INTEGRAL,
     _TERMS,
+    _UNORDERED,
     _WEIGHTED,
     DEFAULT_RESOLUTION,
     _widen,
@@ -152,6 +153,10 @@ class _Variables(_Grammar):
                 f"term {name!r} of {var!r}: {type_} takes {what}, got {len(params)}",
             )
         ours = params if order is None else [params[i] for i in order]
+        if shape in _UNORDERED and any(
+            q < p for p, q in zip(ours, ours[1:], strict=False)
+        ):
+            shape = _UNORDERED[shape]
         try:
             return Term(name, shape, tuple(ours))
         except ValueError as e:

@@ -97,6 +97,8 @@ INPUT_SHAPES = (
     "concave",
     "discrete",
     "binary",
+    "unordered_triangle",
+    "unordered_trapezoid",
 )
 # The fields of the structure this exporter reads; a field added later must keep its
 # default value (its feature unused) for the export to go ahead.

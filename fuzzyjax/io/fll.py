@@ -30,7 +30,10 @@ The format, as fuzzylite writes it::
 Terms (fuzzylite's parameter order -> ours, see ``fuzzyjax.membership``): Triangle,
 Trapezoid, Gaussian (mean, sd), GaussianProduct (meanA, sdA, meanB, sdB) -> gaussian2,
 SShape, ZShape, PiShape, Rectangle, Ramp, Cosine, Spike, Concave, Discrete (x y
-pairs) as they are;
+pairs) as they are; a Triangle or Trapezoid whose vertices are out of order
+(``Triangle 0.05 0.0 0.1``, as genetic tuners write them) as ``unordered_triangle``
+or ``unordered_trapezoid``, fuzzylite's branches in turn (``fuzzyjax.unordered``:
+where the order breaks, a jump), written back as they came;
 Bell (center, width, slope) -> bell ``(width, slope, center)``; Sigmoid (inflection,
 slope) -> sigmoid ``(slope, inflection)``; SigmoidDifference and SigmoidProduct (left,
 rising, falling, right) -> ``(rising, left, falling, right)``; Sugeno outputs Constant
@@ -107,10 +110,9 @@ Refused when loading (with the file, line and feature named): the premises above
 ``any`` in a conclusion, per-output differences in aggregation, terms we
 lack, Function terms reading other names, a height other than 1, an activation other
 than General over several RuleBlocks, disabled variables or rule blocks, an engine
-with no InputVariable or no OutputVariable, a piecewise-linear term whose vertices are
-out of order (``Triangle 0.05 0.0 0.1``: fuzzylite evaluates its branches in turn,
-which makes a jump where the order breaks; fuzzyjax's shapes need them in order).
-Refused when saving: parameters that break a shape's rules.
+with no InputVariable or no OutputVariable, an SShape, ZShape, PiShape or Rectangle
+whose parameters are out of order. Refused when saving: parameters that break a
+shape's rules.
 
 Two terms of one variable may share a name, as in fuzzylite: a rule naming it finds
 the first, and the later one keeps the name as its label under a key of its own
