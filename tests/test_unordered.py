@@ -4,6 +4,8 @@ files that hold them
 (``load_fll`` keeps fuzzylite's meaning, ``save_fll`` writes them back, ``save_fis``
 refuses them)."""
 
+import functools
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -20,8 +22,10 @@ INF = float("inf")
 
 def cases(seed, n_cases=600):
     """Random vertices in any order (snapped to a few values, so that vertices
-    coincide, and with open ends), and inputs across them and on them."""
+    coincide, and with open ends), and inputs across them and on them: per vertex
+    count, ``(P (N, n), X (N, 32))``."""
     rng = np.random.default_rng(seed)
+    out = {3: ([], []), 4: ([], [])}
     for case in range(n_cases):
         n = 3 + case % 2
         p = rng.uniform(-1.0, 2.0, n)
@@ -31,18 +35,37 @@ def cases(seed, n_cases=600):
             p[0] = -INF
         if rng.random() < 0.1:
             p[-1] = INF
-        x = np.r_[rng.uniform(-1.5, 2.5, 24), p[np.isfinite(p)]]
-        yield p, x
+        on = p[np.isfinite(p)]
+        x = np.r_[rng.uniform(-1.5, 2.5, 32 - len(on)), on]
+        out[n][0].append(p)
+        out[n][1].append(x)
+    return {n: (np.array(ps), np.array(xs)) for n, (ps, xs) in out.items()}
+
+
+SHAPE = {3: unordered_triangle, 4: unordered_trapezoid}
+
+
+@functools.partial(jax.jit, static_argnums=0)
+def values(n, p, x):
+    return jax.vmap(lambda p, x: SHAPE[n](x, *p))(p, x)
+
+
+@functools.partial(jax.jit, static_argnums=0)
+def gradients(n, p, x):
+    def total(p, x):
+        return SHAPE[n](x, *p).sum()
+
+    return jax.vmap(jax.grad(total, argnums=(0, 1)))(p, x)
 
 
 def test_values_are_pyfuzzylites_exactly():
     with jax.enable_x64(True):
-        for p, x in cases(0):
-            term = (fl.Triangle if len(p) == 3 else fl.Trapezoid)("t", *p)
-            ours = unordered_triangle if len(p) == 3 else unordered_trapezoid
-            want = np.array([term.membership(float(v)) for v in x])
-            got = np.asarray(ours(jnp.asarray(x), *(jnp.float64(v) for v in p)))
-            np.testing.assert_array_equal(got, want, err_msg=str(p))
+        for n, (p, x) in cases(0).items():
+            got = np.asarray(values(n, jnp.asarray(p), jnp.asarray(x)))
+            for q, row, ours in zip(p, x, got, strict=True):
+                term = (fl.Triangle if n == 3 else fl.Trapezoid)("t", *q)
+                want = [term.membership(float(v)) for v in row]
+                np.testing.assert_array_equal(ours, want, err_msg=str(q))
 
 
 def test_in_order_they_are_the_triangle_and_trapezoid():
@@ -60,13 +83,13 @@ def test_in_order_they_are_the_triangle_and_trapezoid():
 
 
 def test_gradients_are_finite_and_values_in_the_unit_interval():
-    for p, x in cases(1, 200):
-        ours = unordered_triangle if len(p) == 3 else unordered_trapezoid
+    far = np.array([-1e30, 1e30, -INF, INF])
+    for n, (p, x) in cases(1, 400).items():
+        x = np.concatenate([x[:, :-4], np.broadcast_to(far, (len(x), 4))], axis=1)
         p, x = jnp.asarray(p, jnp.float32), jnp.asarray(x, jnp.float32)
-        x = jnp.concatenate([x, jnp.asarray([-1e30, 1e30, -INF, INF], jnp.float32)])
-        y = ours(x, *p)
-        assert ((y >= 0) & (y <= 1)).all(), p
-        gx, gp = jax.grad(lambda x, p, f=ours: f(x, *p).sum(), argnums=(0, 1))(x, p)
+        y = np.asarray(values(n, p, x))
+        assert ((y >= 0) & (y <= 1)).all()
+        gp, gx = gradients(n, p, x)
         assert np.isfinite(np.asarray(gx)).all() and np.isfinite(np.asarray(gp)).all()
 
 
