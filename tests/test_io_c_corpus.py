@@ -6,7 +6,7 @@ systems do (``test_io_c._compare``: 1e-5 of each output's range, with its allowa
 for the maximum defuzzifiers' ties).
 
 Every fourth file by default (in manifest order); ``FUZZYJAX_C_CORPUS=all`` takes
-every one (292 files, a compile of about 75 s).
+every one (323 files, a compile of about 100 s).
 """
 
 from __future__ import annotations
