@@ -94,9 +94,11 @@ def test_gradients_are_finite_and_values_in_the_unit_interval():
 
 
 def test_fll_terms_out_of_order_keep_fuzzylites_meaning(monkeypatch):
-    """The smallest cases of three real files: a peak left of both feet (a ramp
-    cut off at the first vertex, with a jump), and a trapezoid whose shoulders lie
-    outside its feet (a rectangle)."""
+    """Cases like those of the corpus's four such files (``tests/corpus/fll``,
+    where ``lorawan_fadr01.fll``'s genetic triangles take every order): a peak left
+    of both feet (a ramp cut off at the first vertex, with a jump), and a trapezoid
+    whose shoulders lie outside its feet (a rectangle). The whole order is checked
+    against pyfuzzylite above."""
     text = HAND_WRITTEN.replace(
         "Triangle 0.000 5.000 10.000", "Triangle 5.0 0.0 10.0"
     ).replace("Trapezoid 7 9 inf inf", "Trapezoid 7 6 9.5 9")
