@@ -27,6 +27,9 @@ import jax.numpy as jnp
 
 from .bounds import bounded_ratio
 
+# The ordered shape each of these stands for where its vertices are out of order.
+UNORDERED = {"triangle": "unordered_triangle", "trapezoid": "unordered_trapezoid"}
+
 
 def _ratio(num, den, chosen, infinite):
     """``num / den`` where ``chosen`` (there ``0 <= num < den``), 1 where

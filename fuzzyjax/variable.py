@@ -25,6 +25,11 @@ from . import expression
 from .membership import FUNCTION, SHAPES, SUGENO_SHAPES
 
 
+def in_order(values) -> bool:
+    """Whether ``values`` are non-decreasing (as an ordered shape's parameters)."""
+    return not any(q < p for p, q in zip(values, values[1:], strict=False))
+
+
 def _numbers(term) -> tuple[float, ...]:
     """A term's parameters as floats, or a ValueError naming the term.
 
@@ -99,10 +104,7 @@ class Term:
                             f"term {self.name!r} ({self.shape}): parameter {label} = "
                             f"{p} must be finite"
                         )
-            if spec.ordered and any(
-                q < p
-                for p, q in zip(self.parameters, self.parameters[1:], strict=False)
-            ):
+            if spec.ordered and not in_order(self.parameters):
                 raise ValueError(
                     f"term {self.name!r}: {self.shape} parameters {self.parameters} "
                     "must be non-decreasing"

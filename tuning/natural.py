@@ -13,12 +13,13 @@ from __future__ import annotations
 import jax.numpy as jnp
 
 from fuzzyjax.membership import SHAPES
+from fuzzyjax.unordered import UNORDERED
 
 EPS = 1e-6  # below this, (1 - u)^(1/m) is continued linearly (finite gradients)
 _PAIRS = ("sigmoid_difference", "sigmoid_product")
 # Vertices in any order: the peak (or the core's middle) and each other vertex's
 # signed offset from it.
-_UNORDERED = ("unordered_triangle", "unordered_trapezoid")
+_UNORDERED = tuple(UNORDERED.values())
 
 
 def root(t, m: int):

@@ -17,6 +17,7 @@ import re
 import numpy as np
 
 from ..membership import _MAX_BELL_POWER, gaussian_reach, max_exponent
+from ..unordered import UNORDERED
 from . import _c_norms, _c_unordered
 
 # Helper functions of the generated code, emitted only when used. ``T`` and ``L(v)``
@@ -336,7 +337,7 @@ class TermWriter:
             if p[1] < p[0]:
                 return f"({x} <= {self.lit(p[0])} ? {self.lit(1)} : {self.lit(0)})"
             return self.lit(0)
-        if shape.startswith("unordered_"):
+        if shape in UNORDERED.values():
             return _c_unordered.expression(self, shape, p, x)
         if shape == "discrete":  # y1 plus one scaled flank per segment, in order
             xs, ys = p[0::2], p[1::2]

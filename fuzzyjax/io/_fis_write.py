@@ -7,6 +7,7 @@ import math
 
 from ..rule_tables import concluded_set
 from ..system import FuzzySystem, Params
+from ..unordered import UNORDERED
 from ._fis_format import (
     _AGG,
     _AND,
@@ -48,7 +49,7 @@ def _mf_line(k, var, term, label, fuzzylite_mfs) -> str:
     if mf_name is None:
         why = (
             " (MATLAB's trimf and trapmf take their vertices in order)"
-            if term.shape.startswith("unordered_")
+            if term.shape in UNORDERED.values()
             else ""
         )
         _refuse(f"{where}: shape {term.shape!r} has no .fis membership function{why}")

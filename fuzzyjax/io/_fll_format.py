@@ -7,6 +7,8 @@ from __future__ import annotations
 import re
 import unicodedata
 
+from ..unordered import UNORDERED
+
 # fuzzylite term -> (our shape, order): order[i] is the FLL position of our
 # parameter i; None: any count (Linear: one per input and a constant; Discrete:
 # x y pairs).
@@ -32,12 +34,12 @@ _TERMS: dict[str, tuple[str, tuple[int, ...] | None]] = {
     "Constant": ("constant", (0,)),
     "Linear": ("linear", None),
 }
-# fuzzylite evaluates a Triangle or Trapezoid whose vertices are out of order branch
-# by branch (``fuzzyjax.unordered``): such a term loads as this shape.
-_UNORDERED = {"triangle": "unordered_triangle", "trapezoid": "unordered_trapezoid"}
 _SHAPE_TO_TERM = {shape: name for name, (shape, _) in _TERMS.items()}
+# fuzzylite evaluates a Triangle or Trapezoid whose vertices are out of order branch
+# by branch: such a term loads as ``fuzzyjax.unordered``'s shape, and is written back
+# as the Triangle or Trapezoid it came as.
 _SHAPE_TO_TERM.update(
-    {ours: _SHAPE_TO_TERM[shape] for shape, ours in _UNORDERED.items()}
+    {ours: _SHAPE_TO_TERM[shape] for shape, ours in UNORDERED.items()}
 )
 
 _TNORMS = {

@@ -7,11 +7,11 @@ import math
 from dataclasses import replace
 
 from ..membership import FUNCTION
-from ..variable import Term, Variable, unique_names
+from ..unordered import UNORDERED
+from ..variable import Term, Variable, in_order, unique_names
 from ._fll_format import (
     _INTEGRAL,
     _TERMS,
-    _UNORDERED,
     _WEIGHTED,
     DEFAULT_RESOLUTION,
     _widen,
@@ -153,10 +153,8 @@ class _Variables(_Grammar):
                 f"term {name!r} of {var!r}: {type_} takes {what}, got {len(params)}",
             )
         ours = params if order is None else [params[i] for i in order]
-        if shape in _UNORDERED and any(
-            q < p for p, q in zip(ours, ours[1:], strict=False)
-        ):
-            shape = _UNORDERED[shape]
+        if shape in UNORDERED and not in_order(ours):
+            shape = UNORDERED[shape]
         try:
             return Term(name, shape, tuple(ours))
         except ValueError as e:
